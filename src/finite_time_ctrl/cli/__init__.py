@@ -1,0 +1,50 @@
+"""The ``ftc`` command line: ``get_argument_parser()`` and ``main(argv)``.
+
+Each subcommand lives in its own module with ``add_parser(subparsers)``
+registering it and setting ``func``; optional heavy imports stay inside the
+subcommand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..exceptions import FiniteTimeCtrlError
+from . import paper as _paper
+
+_SUBCOMMANDS = (_paper,)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """Return the parser of ``ftc`` and all its subcommands."""
+    parser = argparse.ArgumentParser(
+        prog="ftc",
+        description=(
+            "Finite-time trajectory tracking of robot manipulators "
+            "(Su & Zheng 2011) on Pinocchio."
+        ),
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for module in _SUBCOMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run ``ftc``; return the exit status (0 on success).
+
+    Errors of this library are printed as one line on stderr with exit
+    status 2; nothing else is swallowed.
+    """
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (FiniteTimeCtrlError, FileNotFoundError) as err:
+        print(f"ftc {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"ftc {args.command}: interrupted", file=sys.stderr)
+        return 130

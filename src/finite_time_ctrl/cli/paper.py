@@ -1,0 +1,36 @@
+"""``ftc paper``: reproduce Section 5 of [SuZheng2011]_."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    """Register ``ftc paper``."""
+    p = sub.add_parser(
+        "paper",
+        help="reproduce Section 5 of Su & Zheng (2011): four controllers",
+        description=(
+            "Run FIDC, IDC, CTSM and CFPD+ on the paper's 2-DOF arm "
+            "(Eq. 15) tracking Eq. (16) from q(0) = (2, -1) for 5 s at "
+            "1 ms; print a table and write metrics.json, Figs 1-10 as PNG "
+            "and each rollout as .npz."
+        ),
+    )
+    p.add_argument(
+        "--out", type=Path, default=Path("out"),
+        help="output directory (default: out/)",
+    )
+    p.add_argument(
+        "--no-figures", action="store_true",
+        help="skip the PNG figures (no matplotlib needed)",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run the paper's comparison and write its outputs."""
+    from ..paper import run_paper
+
+    run_paper(args.out, figures=not args.no_figures, echo=print)
+    return 0

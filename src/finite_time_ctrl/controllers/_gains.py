@@ -1,0 +1,98 @@
+"""Validation of controller gains, shared by every controller."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exceptions import GainError
+
+
+def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
+    """Return a positive diagonal gain as its diagonal, shape (nv,).
+
+    Args:
+        value: A positive scalar (the same on every joint), a vector of
+            shape (nv,) or a diagonal matrix of shape (nv, nv).
+        nv: Number of velocities of the controller's robot.
+        name: The gain's name, for messages.
+        where: The equation that defines the gain, for messages.
+
+    Raises:
+        GainError: If the shape is wrong, an off-diagonal entry is non-zero,
+            or an entry is not a finite number > 0.
+    """
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(nv, float(arr))
+    elif arr.ndim == 2:
+        if arr.shape != (nv, nv):
+            raise GainError(
+                f"{name} has shape {arr.shape} but the robot has nv={nv}; "
+                f"expected a scalar, shape ({nv},) or ({nv}, {nv})"
+            )
+        off = arr - np.diag(np.diag(arr))
+        if np.any(off != 0.0):
+            i, j = np.argwhere(off != 0.0)[0]
+            raise GainError(
+                f"{name} must be diagonal ({where}); got {name}[{i}, {j}]="
+                f"{arr[i, j]!r}"
+            )
+        arr = np.diag(arr).copy()
+    elif arr.shape != (nv,):
+        raise GainError(
+            f"{name} has shape {arr.shape} but the robot has nv={nv}; "
+            f"expected a scalar, shape ({nv},) or ({nv}, {nv})"
+        )
+    bad = ~(np.isfinite(arr) & (arr > 0.0))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise GainError(
+            f"{name} must be positive definite diagonal: every entry a finite "
+            f"number > 0 ({where}); got {name}[{i}]={arr[i]!r}"
+        )
+    return arr
+
+
+def exponent_in(
+    value, low: float, high: float, name: str, where: str, nv: int = 0
+):
+    """Return an exponent that lies in the open interval (low, high).
+
+    Args:
+        value: A scalar, or with ``nv > 0`` also a vector of shape (nv,)
+            or a diagonal matrix (nv, nv).
+        low: Exclusive lower bound.
+        high: Exclusive upper bound.
+        name: The exponent's name, for messages.
+        where: The equation that bounds it, for messages.
+        nv: 0 for a scalar exponent, else the number of velocities.
+
+    Raises:
+        GainError: If a value is outside (low, high) or the shape is wrong.
+    """
+    arr = np.asarray(value, dtype=float)
+    if nv:
+        if arr.ndim == 0:
+            arr = np.full(nv, float(arr))
+        elif arr.ndim == 2 and arr.shape == (nv, nv):
+            off = arr - np.diag(np.diag(arr))
+            if np.any(off != 0.0):
+                raise GainError(f"{name} must be diagonal ({where})")
+            arr = np.diag(arr).copy()
+        elif arr.shape != (nv,):
+            raise GainError(
+                f"{name} has shape {arr.shape} but the robot has nv={nv}; "
+                f"expected a scalar, shape ({nv},) or ({nv}, {nv})"
+            )
+    elif arr.ndim != 0:
+        raise GainError(f"{name} must be a scalar; got shape {arr.shape}")
+    flat = np.atleast_1d(arr)
+    bad = ~(np.isfinite(flat) & (flat > low) & (flat < high))
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        shown = f"{name}={flat[i]!r}" if not nv else f"{name}[{i}]={flat[i]!r}"
+        raise GainError(
+            f"{name} must lie in the open interval ({low:g}, {high:g}) "
+            f"({where}); got {shown}"
+        )
+    return arr if nv else float(arr)

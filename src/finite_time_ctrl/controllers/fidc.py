@@ -1,0 +1,88 @@
+"""Finite-time inverse dynamics control (FIDC), Eq. (7) of [SuZheng2011]_."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pinocchio as pin
+
+from .._sig import sig
+from ._gains import diagonal_gain, exponent_in
+from .base import Controller
+
+_WHERE = "Eq. (7) of [SuZheng2011]"
+
+
+class FIDC(Controller):
+    r"""Finite-time inverse dynamics control, Eq. (7).
+
+    .. math::
+        \tau = M(q)\,[\ddot q_d - K_p \mathrm{Sig}(e)^{a_1}
+               - K_d \mathrm{Sig}(\dot e)^{a_2}]
+               + C(q, \dot q)\dot q + D\dot q + g(q)
+
+    computed as one RNEA call, ``rnea(q, v, a_cmd) + D v``. With an exact
+    model the error obeys the decoupled Eq. (9),
+    :math:`\ddot e + K_p \mathrm{Sig}(e)^{a_1} + K_d \mathrm{Sig}(\dot
+    e)^{a_2} = 0`, homogeneous of degree :math:`a_1 - 1 < 0` with weights
+    (2, a1 + 1) for positions and velocities when
+    :math:`a_2 = 2 a_1 / (1 + a_1)`, hence globally finite-time stable
+    (Theorem 1).
+
+    Args:
+        robot: Nominal robot model.
+        Kp: Proportional gain, positive diagonal: scalar, (nv,) or
+            (nv, nv), [1/s^2 in units of rad^(1-a1)].
+        Kd: Derivative gain, positive diagonal, same forms as ``Kp``.
+        a1: Position exponent, ``0 < a1 < 1``.
+        a2: Velocity exponent; defaults to ``2 a1 / (1 + a1)``. Any other
+            value in (0, 1) is accepted with a warning: the error dynamics
+            is then not homogeneous and the finite-time part of Theorem 1
+            no longer follows.
+
+    Raises:
+        GainError: If a gain is not positive diagonal of the robot's size,
+            ``a1`` is outside (0, 1) or ``a2`` outside (0, 1).
+    """
+
+    finite_time = True
+
+    def __init__(self, robot, *, Kp, Kd, a1, a2=None):
+        """Validate the gains (see the class docstring)."""
+        super().__init__(robot)
+        nv = robot.nv
+        self.Kp = diagonal_gain(Kp, nv, "Kp", _WHERE)
+        self.Kd = diagonal_gain(Kd, nv, "Kd", _WHERE)
+        self.a1 = exponent_in(a1, 0.0, 1.0, "a1", _WHERE)
+        a2_theory = 2.0 * self.a1 / (1.0 + self.a1)
+        if a2 is None:
+            self.a2 = a2_theory
+        else:
+            self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
+            if not np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
+                warnings.warn(
+                    f"a2={self.a2!r} differs from 2*a1/(1+a1)="
+                    f"{a2_theory!r} ({_WHERE}): the error dynamics is not "
+                    "homogeneous and the finite-time proof of Theorem 1 no "
+                    "longer holds",
+                    UserWarning,
+                    stacklevel=2,
+                )
+        if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
+            self.homogeneity_degree = self.a1 - 1.0
+            self.homogeneity_weights = (2.0, self.a1 + 1.0)
+        else:
+            self.finite_time = False
+
+    def compute_torque(self, q, v, q_d, v_d, a_d):
+        """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
+        e, de = self._errors(q, v, q_d, v_d)
+        a_cmd = a_d - self.Kp * sig(e, self.a1) - self.Kd * sig(de, self.a2)
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau = tau + self.robot.damping * v
+        return tau
+
+    def _gains(self):
+        return {"Kp": self.Kp, "Kd": self.Kd, "a1": self.a1, "a2": self.a2}

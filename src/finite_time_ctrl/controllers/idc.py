@@ -1,0 +1,54 @@
+"""Inverse dynamics (computed torque) control, Eq. (17) of [SuZheng2011]_."""
+
+from __future__ import annotations
+
+import pinocchio as pin
+
+from ._gains import diagonal_gain
+from .base import Controller
+
+_WHERE = "Eq. (17) of [SuZheng2011]"
+
+
+class IDC(Controller):
+    r"""Spong–Ortega inverse dynamics control, Eq. (17).
+
+    .. math::
+        \tau = M(q)\,[\ddot q_d - K_p e - K_d \dot e]
+               + C(q, \dot q)\dot q + D\dot q + g(q)
+
+    computed as one RNEA call. With an exact model the error obeys the
+    linear :math:`\ddot e + K_d \dot e + K_p e = 0`: homogeneous of degree
+    0 with weights (1, 1), exponentially but not finite-time stable.
+
+    Args:
+        robot: Nominal robot model.
+        Kp: Proportional gain, positive diagonal: scalar, (nv,) or
+            (nv, nv), [1/s^2].
+        Kd: Derivative gain, positive diagonal, [1/s].
+
+    Raises:
+        GainError: If a gain is not positive diagonal of the robot's size.
+    """
+
+    homogeneity_degree = 0.0
+    homogeneity_weights = (1.0, 1.0)
+    finite_time = False
+
+    def __init__(self, robot, *, Kp, Kd):
+        """Validate the gains (see the class docstring)."""
+        super().__init__(robot)
+        self.Kp = diagonal_gain(Kp, robot.nv, "Kp", _WHERE)
+        self.Kd = diagonal_gain(Kd, robot.nv, "Kd", _WHERE)
+
+    def compute_torque(self, q, v, q_d, v_d, a_d):
+        """Return Eq. (17) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
+        e, de = self._errors(q, v, q_d, v_d)
+        a_cmd = a_d - self.Kp * e - self.Kd * de
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau = tau + self.robot.damping * v
+        return tau
+
+    def _gains(self):
+        return {"Kp": self.Kp, "Kd": self.Kd}

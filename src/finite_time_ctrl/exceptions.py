@@ -1,0 +1,46 @@
+"""Exception hierarchy of finite_time_ctrl.
+
+Every error a user can trigger derives from :class:`FiniteTimeCtrlError` and
+from the builtin exception it refines, so ``except ValueError`` keeps working
+for code that does not know this library.
+"""
+
+from __future__ import annotations
+
+
+class FiniteTimeCtrlError(Exception):
+    """Base class of every error raised by finite_time_ctrl."""
+
+
+class GainError(FiniteTimeCtrlError, ValueError):
+    """A controller gain is outside the set the theory allows."""
+
+
+class ShapeError(FiniteTimeCtrlError, ValueError):
+    """An array does not have the shape the robot or the call requires."""
+
+
+class ModelError(FiniteTimeCtrlError, ValueError):
+    """A robot description is malformed or physically invalid."""
+
+
+class RobotNotFoundError(FiniteTimeCtrlError, LookupError):
+    """A robot name or file could not be resolved."""
+
+
+class TrajectoryError(FiniteTimeCtrlError, ValueError):
+    """A trajectory is ill-defined or violates the robot's limits."""
+
+
+class SimulationError(FiniteTimeCtrlError, RuntimeError):
+    """A rollout could not be completed.
+
+    Attributes:
+        rollout: The :class:`~finite_time_ctrl.Rollout` holding every sample
+            computed before the failure, or ``None``.
+    """
+
+    def __init__(self, message: str, rollout=None):
+        """Store the message and the partial rollout."""
+        super().__init__(message)
+        self.rollout = rollout

@@ -1,0 +1,124 @@
+"""Performance figures of a rollout, per joint: pure functions of a Rollout.
+
+Every function takes a :class:`~finite_time_ctrl.Rollout` and explicit
+thresholds, and returns one value per velocity (joint).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .rollout import Rollout
+
+#: Tolerances [rad] of the settling times reported by :func:`joint_metrics`.
+SETTLING_TOLERANCES = (1e-2, 1e-3, 1e-4)
+
+
+def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
+    """Return, per joint, the first time after which ``|e| < tol`` to the end.
+
+    Args:
+        rollout: The rollout.
+        tol: Tolerance on the position error [rad or m], > 0.
+
+    Returns:
+        Per joint, the time [s] of the first sample from which every later
+        sample has ``|e| < tol``, or ``None`` if the last sample does not.
+
+    Raises:
+        ValueError: If ``tol`` is not a number > 0.
+    """
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be a finite number > 0; got tol={tol!r}")
+    inside = np.abs(rollout.e) < tol
+    out = []
+    for j in range(inside.shape[1]):
+        col = inside[:, j]
+        if not col[-1]:
+            out.append(None)
+            continue
+        outside = np.flatnonzero(~col)
+        k = 0 if outside.size == 0 else int(outside[-1]) + 1
+        out.append(float(rollout.t[k]))
+    return out
+
+
+def peak_abs_torque(rollout: Rollout):
+    """Return per joint ``(max |tau|, time of the max)`` [N m], [s]."""
+    k = np.argmax(np.abs(rollout.tau), axis=0)
+    cols = np.arange(rollout.tau.shape[1])
+    return np.abs(rollout.tau[k, cols]), rollout.t[k]
+
+
+def initial_torque(rollout: Rollout) -> np.ndarray:
+    """Return the torque at t = 0 per joint, shape (nv,), [N m]."""
+    return rollout.tau[0].copy()
+
+
+def final_abs_error(rollout: Rollout):
+    """Return per joint ``(|e|, |de|)`` at the last sample."""
+    return np.abs(rollout.e[-1]), np.abs(rollout.de[-1])
+
+
+def rms_error(rollout: Rollout) -> np.ndarray:
+    """Return the root mean square of the position error per joint."""
+    return np.sqrt(np.mean(rollout.e**2, axis=0))
+
+
+def torque_rms_second_difference(rollout: Rollout) -> np.ndarray:
+    r"""Return the RMS of the torque's second difference per joint [N m].
+
+    :math:`\sqrt{\mathrm{mean}_k (\tau_{k+1} - 2\tau_k + \tau_{k-1})^2}`
+    over the samples: a smoothness figure, large for a chattering torque
+    (the paper claims FIDC's torque is smoother than CTSM's). It is not
+    divided by dt², so compare rollouts of the same dt.
+    """
+    d2 = np.diff(rollout.tau, n=2, axis=0)
+    if d2.shape[0] == 0:
+        return np.zeros(rollout.tau.shape[1])
+    return np.sqrt(np.mean(d2**2, axis=0))
+
+
+def joint_metrics(
+    rollout: Rollout, tolerances=SETTLING_TOLERANCES
+) -> list[dict]:
+    """Return the per-joint figures written to ``metrics.json``.
+
+    Args:
+        rollout: The rollout.
+        tolerances: Settling tolerances; keys are formatted as ``"1e-3"``.
+
+    Returns:
+        One dict per joint with the keys ``tau0``, ``peak_abs_tau``,
+        ``t_peak_abs_tau``, ``settling_time`` (a dict keyed by tolerance,
+        seconds or None), ``final_abs_e``, ``final_abs_de``, ``rms_e`` and
+        ``tau_rms_second_difference``.
+    """
+    peak, t_peak = peak_abs_torque(rollout)
+    tau0 = initial_torque(rollout)
+    fe, fde = final_abs_error(rollout)
+    rms = rms_error(rollout)
+    smooth = torque_rms_second_difference(rollout)
+    settle = {_tol_key(tol): settling_time(rollout, tol) for tol in tolerances}
+    joints = []
+    for j in range(rollout.tau.shape[1]):
+        joints.append(
+            {
+                "tau0": float(tau0[j]),
+                "peak_abs_tau": float(peak[j]),
+                "t_peak_abs_tau": float(t_peak[j]),
+                "settling_time": {k: v[j] for k, v in settle.items()},
+                "final_abs_e": float(fe[j]),
+                "final_abs_de": float(fde[j]),
+                "rms_e": float(rms[j]),
+                "tau_rms_second_difference": float(smooth[j]),
+            }
+        )
+    return joints
+
+
+def _tol_key(tol: float) -> str:
+    """Format 1e-3 as ``"1e-3"`` (no zero padding in the exponent)."""
+    mantissa, exponent = f"{tol:e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"

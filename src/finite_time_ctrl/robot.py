@@ -1,0 +1,257 @@
+r"""A fixed-base manipulator: Pinocchio's model and data behind Eq. (1).
+
+.. math:: M(q)\,\ddot q + C(q, \dot q)\,\dot q + D\,\dot q + g(q) = \tau
+
+Pinocchio computes :math:`M` (CRBA), :math:`C` (``computeCoriolisMatrix``),
+:math:`g` (``computeGeneralizedGravity``) and, in one O(n) pass,
+``rnea(q, v, a) = M a + C v + g``. It applies no joint damping itself: the
+URDF's ``<dynamics damping>`` is read into ``model.damping`` and the term
+:math:`D \dot q` is added here, in both directions of the dynamics.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import ShapeError
+
+_MIMIC = "JointModelMimic"
+
+
+class Robot:
+    """A fixed-base robot model with the dynamics terms of Eq. (1).
+
+    A ``Robot`` owns one ``pin.Model`` and one ``pin.Data``; it is not
+    thread-safe. Build one per controller and one for the plant when the two
+    must differ (model mismatch).
+
+    Attributes:
+        model: The Pinocchio model.
+        data: Pinocchio workspace of ``model``.
+        name: A human-readable name.
+        urdf_path: The URDF the model came from, or ``None``.
+        package_dirs: Directories searched for ``package://`` meshes.
+        damping: Viscous damping per velocity, shape (nv,), [N m s/rad].
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        name: str | None = None,
+        urdf_path: str | Path | None = None,
+        package_dirs=(),
+        damping=None,
+    ):
+        """Wrap ``model``.
+
+        Args:
+            model: A fixed-base Pinocchio model.
+            name: Name shown in reprs and reports; defaults to
+                ``model.name``.
+            urdf_path: Source URDF, kept for the viewer.
+            package_dirs: Directories for ``package://`` URIs.
+            damping: Viscous damping per velocity, shape (nv,)
+                [N m s/rad]; defaults to the URDF's ``<dynamics damping>``
+                as parsed by Pinocchio into ``model.damping``.
+
+        Raises:
+            ShapeError: If ``damping`` does not have shape (nv,).
+        """
+        self.model = model
+        self.data = model.createData()
+        self.name = name or model.name or "robot"
+        self.urdf_path = None if urdf_path is None else Path(urdf_path)
+        self.package_dirs = tuple(str(p) for p in package_dirs)
+        if damping is None:
+            damping = np.array(model.damping, dtype=float)
+        self.damping = self._vector(damping, self.nv, "damping")
+        self.has_mimic = any(j.shortname() == _MIMIC for j in model.joints)
+        # Revolute and prismatic joints only: q lives in R^nq and the Lie
+        # group operations reduce to + and -, which are much cheaper.
+        self.is_euclidean = model.nq == model.nv
+        self._has_damping = bool(np.any(self.damping != 0.0))
+
+    # ------------------------------------------------------------------
+    # Sizes and limits
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Size of the velocity vector (number of degrees of freedom)."""
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the joints that carry a velocity, in model order."""
+        names = []
+        for i in range(1, self.model.njoints):
+            if self.model.joints[i].nv > 0 and (
+                self.model.joints[i].shortname() != _MIMIC
+            ):
+                names.append(self.model.names[i])
+        return names
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Torque limit per velocity from the URDF, shape (nv,), [N m]."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        """Velocity limit per velocity from the URDF, shape (nv,)."""
+        return np.array(self.model.velocityLimit, dtype=float)
+
+    @property
+    def lower_position_limit(self) -> np.ndarray:
+        """Lower configuration limit, shape (nq,)."""
+        return np.array(self.model.lowerPositionLimit, dtype=float)
+
+    @property
+    def upper_position_limit(self) -> np.ndarray:
+        """Upper configuration limit, shape (nq,)."""
+        return np.array(self.model.upperPositionLimit, dtype=float)
+
+    def neutral(self) -> np.ndarray:
+        """Return the neutral configuration, shape (nq,)."""
+        return pin.neutral(self.model)
+
+    # ------------------------------------------------------------------
+    # Dynamics terms of Eq. (1)
+    def mass_matrix(self, q) -> np.ndarray:
+        """Return the joint-space inertia matrix M(q), shape (nv, nv).
+
+        CRBA of Pinocchio < 3 filled only the upper triangle (pinocchio
+        issues #1298, #2027); the lower one is completed if it is empty.
+        Pinocchio's Python bindings return fresh arrays, never views of
+        ``data``, so no result here needs a copy.
+
+        Args:
+            q: Configuration, shape (nq,).
+        """
+        M = pin.crba(self.model, self.data, self._q(q))
+        if self.nv > 1 and not M[1, 0] and M[0, 1]:
+            M = np.triu(M) + np.triu(M, 1).T
+        return M
+
+    def coriolis_matrix(self, q, v) -> np.ndarray:
+        r"""Return C(q, v) with :math:`\dot M = C + C^T`, shape (nv, nv).
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (nv,).
+        """
+        return pin.computeCoriolisMatrix(
+            self.model, self.data, self._q(q), self._v(v, "v")
+        )
+
+    def gravity(self, q) -> np.ndarray:
+        """Return the generalized gravity g(q), shape (nv,), [N m].
+
+        Args:
+            q: Configuration, shape (nq,).
+        """
+        return pin.computeGeneralizedGravity(
+            self.model, self.data, self._q(q)
+        )
+
+    def nonlinear_effects(self, q, v) -> np.ndarray:
+        """Return C(q, v) v + D v + g(q), shape (nv,), [N m].
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (nv,).
+        """
+        v = self._v(v, "v")
+        h = pin.nonLinearEffects(self.model, self.data, self._q(q), v)
+        return h + self.damping * v
+
+    def inverse_dynamics(self, q, v, a) -> np.ndarray:
+        """Return the torque of Eq. (1) for an acceleration, shape (nv,).
+
+        One RNEA call plus the damping term: ``rnea(q, v, a) + D v``.
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (nv,) [rad/s].
+            a: Acceleration, shape (nv,) [rad/s^2].
+        """
+        v = self._v(v, "v")
+        tau = pin.rnea(
+            self.model, self.data, self._q(q), v, self._v(a, "a")
+        )
+        if self._has_damping:
+            tau = tau + self.damping * v
+        return tau
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """Return the acceleration of Eq. (1) under a torque, shape (nv,).
+
+        ABA where Pinocchio allows it; for models with mimic joints, which
+        ``aba`` refuses, a Cholesky solve of CRBA against ``tau - h``.
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (nv,) [rad/s].
+            tau: Joint torque, shape (nv,) [N m].
+        """
+        return self._forward(
+            self._q(q), self._v(v, "v"), self._v(tau, "tau")
+        )
+
+    def _forward(self, q, v, tau):
+        """Forward dynamics without input checks (the integrator's path)."""
+        if self._has_damping:
+            tau = tau - self.damping * v
+        if not self.has_mimic:
+            return pin.aba(self.model, self.data, q, v, tau)
+        M = pin.crba(self.model, self.data, q)
+        h = pin.nonLinearEffects(self.model, self.data, q, v)
+        L = np.linalg.cholesky(M)
+        return np.linalg.solve(L.T, np.linalg.solve(L, tau - h))
+
+    # ------------------------------------------------------------------
+    # Configuration space
+    def difference(self, q0, q1) -> np.ndarray:
+        """Return the tangent vector from ``q0`` to ``q1``, shape (nv,).
+
+        Plain subtraction for revolute and prismatic joints, Pinocchio's
+        Lie-group ``difference`` otherwise (continuous joints store
+        cos/sin, so nq != nv).
+        """
+        if self.is_euclidean:
+            return np.asarray(q1, dtype=float) - q0
+        return pin.difference(self.model, self._q(q0), self._q(q1))
+
+    def integrate(self, q, dv) -> np.ndarray:
+        """Return ``q`` moved along the tangent vector ``dv``, shape (nq,)."""
+        if self.is_euclidean:
+            return q + dv
+        return pin.integrate(self.model, q, dv)
+
+    # ------------------------------------------------------------------
+    def _q(self, q) -> np.ndarray:
+        return self._vector(q, self.nq, "q", "nq")
+
+    def _v(self, v, name) -> np.ndarray:
+        return self._vector(v, self.nv, name, "nv")
+
+    @staticmethod
+    def _vector(x, n, name, size_name="nv") -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (n,):
+            raise ShapeError(
+                f"{name} has shape {x.shape} but the robot has "
+                f"{size_name}={n}; expected shape ({n},)"
+            )
+        return x
+
+    def __repr__(self) -> str:
+        """Show the name and sizes."""
+        return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"

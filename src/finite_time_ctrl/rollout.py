@@ -1,0 +1,135 @@
+"""The result of a simulation: time-major samples plus how they were made."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: Status codes of a :class:`Rollout`, with messages that suggest a remedy.
+STATUS_MESSAGES = {
+    0: "the rollout reached t_final",
+    1: (
+        "the plant diverged (a non-finite state); reduce dt or raise "
+        "substeps, lower the gains, or check the model's inertias"
+    ),
+}
+
+_ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
+
+
+@dataclass(eq=False)
+class Rollout:
+    """Samples of a closed-loop rollout at the control instants ``t_k``.
+
+    Arrays are time-major; ``N`` is the number of samples, ``t_final / dt +
+    1`` for a complete rollout (``t[0] = 0``, ``t[-1] = t_final``).
+
+    Attributes:
+        t: Sample times, shape (N,), [s].
+        q: Plant configuration, shape (N, nq).
+        v: Plant velocity, shape (N, nv).
+        tau: Torque the controller computed at ``t[k]`` and held over
+            ``[t[k], t[k+1])``, shape (N, nv), [N m]. The last row is the
+            controller's output at the final state, not applied.
+        q_d: Desired configuration, shape (N, nq).
+        v_d: Desired velocity, shape (N, nv).
+        a_d: Desired acceleration, shape (N, nv).
+        e: Position error of Eq. (5), shape (N, nv).
+        de: Velocity error of Eq. (5), shape (N, nv).
+        settings: What made the rollout: ``dt``, ``substeps``, ``t_final``,
+            ``q0``, ``v0``, the controller's class and repr, the plant's and
+            trajectory's names, and the joint names.
+        success: Whether the rollout reached ``t_final``.
+        status: A key of :data:`STATUS_MESSAGES`.
+        message: What happened, with a remedy on failure.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    q_d: np.ndarray
+    v_d: np.ndarray
+    a_d: np.ndarray
+    e: np.ndarray
+    de: np.ndarray
+    settings: dict = field(default_factory=dict)
+    success: bool = True
+    status: int = 0
+    message: str = STATUS_MESSAGES[0]
+
+    @property
+    def dt(self) -> float:
+        """The control (sampling) period [s]."""
+        return float(self.settings["dt"])
+
+    @property
+    def controller_name(self) -> str:
+        """The controller's class name, e.g. ``"FIDC"``."""
+        return str(self.settings.get("controller", ""))
+
+    def __len__(self) -> int:
+        """Return the number of samples N."""
+        return int(self.t.shape[0])
+
+    def save(self, path) -> Path:
+        """Write the rollout to a ``.npz`` file; :meth:`load` reads it back.
+
+        Args:
+            path: Destination; ``.npz`` is appended if missing.
+
+        Returns:
+            The path written.
+        """
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        meta = {
+            "settings": self.settings,
+            "success": self.success,
+            "status": self.status,
+            "message": self.message,
+            "format": 1,
+        }
+        arrays = {name: getattr(self, name) for name in _ARRAYS}
+        np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path) -> Rollout:
+        """Read a rollout written by :meth:`save`.
+
+        Args:
+            path: A ``.npz`` file.
+
+        Raises:
+            FileNotFoundError: If the file does not exist.
+            ValueError: If the file is not a rollout.
+        """
+        path = Path(path)
+        with np.load(path, allow_pickle=False) as data:
+            missing = [n for n in (*_ARRAYS, "meta") if n not in data.files]
+            if missing:
+                raise ValueError(
+                    f"{path} is not a finite_time_ctrl rollout: it lacks "
+                    f"{', '.join(missing)}"
+                )
+            meta = json.loads(str(data["meta"]))
+            arrays = {name: data[name] for name in _ARRAYS}
+        return cls(
+            **arrays,
+            settings=meta["settings"],
+            success=bool(meta["success"]),
+            status=int(meta["status"]),
+            message=str(meta["message"]),
+        )
+
+    def __repr__(self) -> str:
+        """Summarise the rollout."""
+        return (
+            f"Rollout(controller={self.controller_name!r}, N={len(self)}, "
+            f"dt={self.settings.get('dt')}, success={self.success})"
+        )

@@ -1,0 +1,247 @@
+"""Sampled-data closed-loop simulation: ZOH torque, fixed-step RK4 plant."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .controllers.base import Controller
+from .exceptions import ShapeError, SimulationError
+from .robot import Robot
+from .rollout import STATUS_MESSAGES, Rollout
+from .trajectories.base import Trajectory
+
+
+def simulate(
+    plant: Robot,
+    controller: Controller,
+    trajectory: Trajectory,
+    q0,
+    v0=None,
+    *,
+    t_final: float,
+    dt: float,
+    substeps: int = 1,
+    throw: bool = True,
+) -> Rollout:
+    r"""Simulate a sampled-data tracking loop.
+
+    The controller is evaluated at :math:`t_k = k\,dt` on the plant's state
+    and its torque is held (zero-order hold) over :math:`[t_k, t_{k+1})`,
+    as with the sampling period T of Section 5 of [SuZheng2011]_. The plant,
+    Eq. (1), is integrated by ``substeps`` classical fourth-order
+    Runge–Kutta steps of ``dt / substeps`` per interval; configurations move
+    on the joints' Lie groups (Pinocchio's ``integrate``) where nq != nv.
+
+    Args:
+        plant: The simulated robot (may differ from ``controller.robot``).
+        controller: The control law.
+        trajectory: The reference.
+        q0: Initial configuration, shape (nq,).
+        v0: Initial velocity, shape (nv,); zero if omitted.
+        t_final: Duration [s], a positive multiple of ``dt``.
+        dt: Control period [s], > 0.
+        substeps: RK4 steps per control period, an integer >= 1.
+        throw: If True, a diverging plant raises :class:`SimulationError`
+            (its ``rollout`` attribute holds the samples computed so far);
+            if False the partial rollout is returned with ``success=False``.
+
+    Returns:
+        The :class:`Rollout` of the ``t_final / dt + 1`` samples.
+
+    Raises:
+        ShapeError: If ``q0``, ``v0``, the trajectory or the controller's
+            robot do not match the plant's sizes.
+        ValueError: If ``dt``, ``t_final`` or ``substeps`` are invalid.
+        SimulationError: If the plant diverges and ``throw`` is True.
+    """
+    n_steps = _check_inputs(
+        plant, controller, trajectory, t_final, dt, substeps
+    )
+    q = plant._vector(q0, plant.nq, "q0", "nq").copy()
+    v = (
+        np.zeros(plant.nv)
+        if v0 is None
+        else plant._vector(v0, plant.nv, "v0", "nv").copy()
+    )
+    t = np.arange(n_steps + 1) * dt
+    ref = trajectory.sample(t)
+    Q = np.empty((n_steps + 1, plant.nq))
+    V = np.empty((n_steps + 1, plant.nv))
+    TAU = np.empty((n_steps + 1, plant.nv))
+    torque = controller.compute_torque
+    step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
+    fd = plant._forward
+    # A diverging plant is detected below and reported by joint and time;
+    # NumPy's overflow warnings on the way there would only repeat it.
+    with np.errstate(over="ignore", invalid="ignore"):
+        n_done, failure = _loop(
+            plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps,
+            substeps, dt,
+        )
+    rollout = _make_rollout(
+        plant, controller, trajectory, t, ref, Q, V, TAU, n_done,
+        settings={
+            "dt": float(dt),
+            "substeps": int(substeps),
+            "t_final": float(n_steps * dt),
+            "q0": np.asarray(q0, dtype=float).tolist(),
+            "v0": None if v0 is None else np.asarray(v0, float).tolist(),
+        },
+    )
+    if failure is not None:
+        rollout.success = False
+        rollout.status = 1
+        rollout.message = f"{failure}; {STATUS_MESSAGES[1]}"
+        if throw:
+            raise SimulationError(rollout.message, rollout)
+    return rollout
+
+
+def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
+          dt):
+    """Run the sampled-data loop; return (samples done, failure or None)."""
+    h = dt / substeps
+    ref_q, ref_v, ref_a = ref
+    for k in range(n_steps + 1):
+        tau = torque(q, v, ref_q[k], ref_v[k], ref_a[k])
+        Q[k] = q
+        V[k] = v
+        TAU[k] = tau
+        if k == n_steps:
+            break
+        try:
+            for _ in range(substeps):
+                q, v = step(plant, fd, q, v, tau, h)
+        except np.linalg.LinAlgError:
+            return k + 1, (
+                f"the plant's mass matrix stopped being positive definite "
+                f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
+            )
+        if not math.isfinite(v @ v + q @ q):
+            return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
+    return n_steps + 1, None
+
+
+def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
+    if not isinstance(plant, Robot):
+        raise TypeError(
+            f"plant must be a finite_time_ctrl.Robot; got "
+            f"{type(plant).__name__} (use finite_time_ctrl.load_robot)"
+        )
+    if not isinstance(controller, Controller):
+        raise TypeError(
+            f"controller must be a finite_time_ctrl Controller; got "
+            f"{type(controller).__name__}"
+        )
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(
+            f"trajectory must be a finite_time_ctrl Trajectory; got "
+            f"{type(trajectory).__name__}"
+        )
+    c = controller.robot
+    if (c.nq, c.nv) != (plant.nq, plant.nv):
+        raise ShapeError(
+            f"the controller's robot has nq={c.nq}, nv={c.nv} but the plant "
+            f"has nq={plant.nq}, nv={plant.nv}"
+        )
+    if (trajectory.nq, trajectory.nv) != (plant.nq, plant.nv):
+        raise ShapeError(
+            f"the trajectory has nq={trajectory.nq}, nv={trajectory.nv} but "
+            f"the plant has nq={plant.nq}, nv={plant.nv}"
+        )
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0 [s]; got dt={dt!r}")
+    if not (
+        isinstance(t_final, (int, float))
+        and math.isfinite(t_final)
+        and t_final > 0
+    ):
+        raise ValueError(
+            f"t_final must be a finite number > 0 [s]; got t_final={t_final!r}"
+        )
+    if isinstance(substeps, bool) or not isinstance(substeps, int):
+        raise ValueError(
+            f"substeps must be an integer >= 1; got substeps={substeps!r}"
+        )
+    if substeps < 1:
+        raise ValueError(
+            f"substeps must be an integer >= 1; got substeps={substeps}"
+        )
+    n_steps = round(t_final / dt)
+    if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * t_final:
+        raise ValueError(
+            f"t_final must be a positive integer multiple of dt; got "
+            f"t_final={t_final!r}, dt={dt!r} (ratio {t_final / dt:.6g})"
+        )
+    return n_steps
+
+
+def _rk4_euclidean(plant, fd, q, v, tau, h):
+    """One RK4 step of (q, v) for nq == nv, where q moves by addition."""
+    a1 = fd(q, v, tau)
+    v2 = v + (0.5 * h) * a1
+    a2 = fd(q + (0.5 * h) * v, v2, tau)
+    v3 = v + (0.5 * h) * a2
+    a3 = fd(q + (0.5 * h) * v2, v3, tau)
+    v4 = v + h * a3
+    a4 = fd(q + h * v3, v4, tau)
+    q_next = q + (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
+    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    return q_next, v_next
+
+
+def _rk4_lie_group(plant, fd, q, v, tau, h):
+    """One RK4 step with every stage's configuration on the Lie group."""
+    integrate = plant.integrate
+    a1 = fd(q, v, tau)
+    v2 = v + (0.5 * h) * a1
+    a2 = fd(integrate(q, (0.5 * h) * v), v2, tau)
+    v3 = v + (0.5 * h) * a2
+    a3 = fd(integrate(q, (0.5 * h) * v2), v3, tau)
+    v4 = v + h * a3
+    a4 = fd(integrate(q, h * v3), v4, tau)
+    q_next = integrate(q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
+    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    return q_next, v_next
+
+
+def _divergence_message(plant, q, v, t):
+    names = plant.joint_names
+    bad_v = np.flatnonzero(~np.isfinite(v))
+    if bad_v.size:
+        i = int(bad_v[0])
+        name = names[i] if i < len(names) else f"#{i}"
+        return (
+            f"the plant diverged at t={t:.6g} s: the velocity of joint "
+            f"{name!r} (index {i}) is {v[i]!r}"
+        )
+    i = int(np.flatnonzero(~np.isfinite(q))[0])
+    return (
+        f"the plant diverged at t={t:.6g} s: configuration entry {i} is "
+        f"{q[i]!r}"
+    )
+
+
+def _make_rollout(
+    plant, controller, trajectory, t, ref, Q, V, TAU, n, settings
+):
+    t, Q, V, TAU = t[:n], Q[:n], V[:n], TAU[:n]
+    q_d, v_d, a_d = ref.q[:n], ref.v[:n], ref.a[:n]
+    if plant.is_euclidean:
+        e = Q - q_d
+    else:
+        e = np.array([plant.difference(q_d[k], Q[k]) for k in range(n)])
+        e = e.reshape(n, plant.nv)
+    settings.update(
+        controller=type(controller).__name__,
+        controller_repr=repr(controller),
+        plant=plant.name,
+        trajectory=repr(trajectory),
+        joint_names=plant.joint_names,
+    )
+    return Rollout(
+        t=t, q=Q, v=V, tau=TAU, q_d=q_d, v_d=v_d, a_d=a_d, e=e,
+        de=V - v_d, settings=settings,
+    )

@@ -1,0 +1,57 @@
+"""The desired trajectory of Section 5, Eq. (16) of [SuZheng2011]_."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Trajectory
+
+
+class PaperTrajectory(Trajectory):
+    r"""Eq. (16): sinusoids switched on smoothly by :math:`1 - e^{-c t^3}`.
+
+    .. math::
+        q_{d,i}(t) = A_i \sin(\omega_i t)\,(1 - e^{-c t^3}), \quad
+        A = (1.57, 1.2),\ \omega = (2, 3),\ c = 0.05
+
+    with velocity and acceleration by the product rule:
+    :math:`f = 1 - E`, :math:`E = e^{-ct^3}`, :math:`f' = 3ct^2E`,
+    :math:`f'' = (6ct - 9c^2t^4)E`. Defined for every ``t >= 0``
+    (``t_end = inf``); the reference and its derivatives vanish at
+    ``t = 0``.
+
+    Args:
+        amplitude: :math:`A`, shape (2,) [rad].
+        frequency: :math:`\omega`, shape (2,) [rad/s].
+        c: Switch-on rate [1/s^3].
+    """
+
+    nq = 2
+    nv = 2
+
+    def __init__(self, amplitude=(1.57, 1.2), frequency=(2.0, 3.0), c=0.05):
+        """Store the parameters of Eq. (16)."""
+        self.amplitude = np.asarray(amplitude, dtype=float)
+        self.frequency = np.asarray(frequency, dtype=float)
+        self.c = float(c)
+        self.nq = self.nv = self.amplitude.size
+
+    def _evaluate(self, t):
+        t = t[:, None]
+        A, w, c = self.amplitude, self.frequency, self.c
+        E = np.exp(-c * t**3)
+        f = 1.0 - E
+        df = 3.0 * c * t**2 * E
+        ddf = (6.0 * c * t - 9.0 * c**2 * t**4) * E
+        s, co = np.sin(w * t), np.cos(w * t)
+        q = A * s * f
+        v = A * (w * co * f + s * df)
+        a = A * (-(w**2) * s * f + 2.0 * w * co * df + s * ddf)
+        return q, v, a
+
+    def __repr__(self):
+        """Show the parameters."""
+        return (
+            f"PaperTrajectory(amplitude={self.amplitude.tolist()}, "
+            f"frequency={self.frequency.tolist()}, c={self.c})"
+        )
