@@ -11,6 +11,7 @@ URDF's ``<dynamics damping>`` is read into ``model.damping`` and the term
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -68,12 +69,24 @@ class Robot:
         self.package_dirs = tuple(str(p) for p in package_dirs)
         if damping is None:
             damping = np.array(model.damping, dtype=float)
-        self.damping = self._vector(damping, self.nv, "damping")
         self.has_mimic = any(j.shortname() == _MIMIC for j in model.joints)
         # Revolute and prismatic joints only: q lives in R^nq and the Lie
         # group operations reduce to + and -, which are much cheaper.
         self.is_euclidean = model.nq == model.nv
-        self._has_damping = bool(np.any(self.damping != 0.0))
+        self.damping = damping
+
+    @property
+    def damping(self) -> np.ndarray:
+        """Viscous damping per velocity, shape (nv,), [N m s/rad]."""
+        return self._damping
+
+    @damping.setter
+    def damping(self, value):
+        # Assigning re-selects the forward-dynamics kernel (with or without
+        # the D v term); change it by assignment, not in place.
+        self._damping = self._vector(value, self.nv, "damping")
+        self._has_damping = bool(np.any(self._damping != 0.0))
+        self._fd = self._forward_function()
 
     # ------------------------------------------------------------------
     # Sizes and limits
@@ -207,14 +220,43 @@ class Robot:
 
     def _forward(self, q, v, tau):
         """Forward dynamics without input checks (the integrator's path)."""
-        if self._has_damping:
-            tau = tau - self.damping * v
+        return self._fd(q, v, tau)
+
+    def _forward_function(self):
+        """Return the cheapest unchecked ``fd(q, v, tau) -> a`` for the model.
+
+        A bare ``pin.aba`` bound to the model and data when there is no
+        damping and no mimic joint, so that the integrator pays for the
+        Pinocchio call and nothing else; ``tau - D v`` first with damping;
+        for mimic models (``aba`` refuses them), CRBA and the nonlinear
+        effects followed by :func:`_solve_spd`. Rebuild it (this is done in
+        ``__init__``) if ``damping`` or the model change.
+        """
+        model, data = self.model, self.data
+        aba, crba, nle = pin.aba, pin.crba, pin.nonLinearEffects
+        D = self.damping
         if not self.has_mimic:
-            return pin.aba(self.model, self.data, q, v, tau)
-        M = pin.crba(self.model, self.data, q)
-        h = pin.nonLinearEffects(self.model, self.data, q, v)
-        L = np.linalg.cholesky(M)
-        return np.linalg.solve(L.T, np.linalg.solve(L, tau - h))
+            if not self._has_damping:
+                return functools.partial(aba, model, data)
+
+            def fd_damped(q, v, tau):
+                return aba(model, data, q, v, tau - D * v)
+
+            return fd_damped
+        if self._has_damping:
+
+            def fd_mimic_damped(q, v, tau):
+                M = crba(model, data, q)
+                h = nle(model, data, q, v)
+                return _solve_spd(M, tau - D * v - h)
+
+            return fd_mimic_damped
+
+        def fd_mimic(q, v, tau):
+            M = crba(model, data, q)
+            return _solve_spd(M, tau - nle(model, data, q, v))
+
+        return fd_mimic
 
     # ------------------------------------------------------------------
     # Configuration space
@@ -255,3 +297,34 @@ class Robot:
     def __repr__(self) -> str:
         """Show the name and sizes."""
         return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"
+
+
+def _solve_spd(M, b):
+    """Solve ``M x = b`` for a symmetric positive definite ``M``.
+
+    Closed form for ``nv <= 2`` (NumPy's LAPACK calls cost 5 µs each on a
+    2x2 matrix, ten times the CRBA that built it); a Cholesky factorisation
+    (which tests positive definiteness) and an LU solve otherwise.
+
+    Args:
+        M: Symmetric matrix, shape (n, n).
+        b: Right-hand side, shape (n,).
+
+    Raises:
+        numpy.linalg.LinAlgError: If ``M`` is not positive definite.
+    """
+    n = b.shape[0]
+    if n == 2:
+        (m00, m01), (m10, m11) = M.tolist()
+        det = m00 * m11 - m01 * m10
+        if not (m00 > 0.0 and det > 0.0):
+            raise np.linalg.LinAlgError("Matrix is not positive definite")
+        b0, b1 = b.tolist()
+        return np.array(((m11 * b0 - m01 * b1) / det,
+                         (m00 * b1 - m10 * b0) / det))
+    if n == 1:
+        if not M[0, 0] > 0.0:
+            raise np.linalg.LinAlgError("Matrix is not positive definite")
+        return b / M[0, 0]
+    np.linalg.cholesky(M)
+    return np.linalg.solve(M, b)

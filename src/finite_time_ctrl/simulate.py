@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
@@ -72,7 +73,8 @@ def simulate(
     TAU = np.empty((n_steps + 1, plant.nv))
     torque = controller.compute_torque
     step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
-    fd = plant._forward
+    # The plant's cheapest forward dynamics (a bare ABA where it can be).
+    fd = plant._fd
     # A diverging plant is detected below and reported by joint and time;
     # NumPy's overflow warnings on the way there would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
@@ -100,12 +102,20 @@ def simulate(
 
 
 def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
-          dt):
-    """Run the sampled-data loop; return (samples done, failure or None)."""
+          dt, torque_limit=None):
+    """Run the sampled-data loop; return (samples done, failure or None).
+
+    ``torque_limit``: None, or the per-joint bound (nv,) the held torque is
+    clipped to, ``[-torque_limit, torque_limit]``, right after the law.
+    """
     h = dt / substeps
     ref_q, ref_v, ref_a = ref
+    if torque_limit is not None:
+        lo, hi = -torque_limit, torque_limit
     for k in range(n_steps + 1):
         tau = torque(q, v, ref_q[k], ref_v[k], ref_a[k])
+        if torque_limit is not None:
+            tau = np.minimum(np.maximum(tau, lo), hi)
         Q[k] = q
         V[k] = v
         TAU[k] = tau
@@ -119,7 +129,10 @@ def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
                 f"the plant's mass matrix stopped being positive definite "
                 f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
             )
-        if not math.isfinite(v @ v + q @ q):
+        # A non-finite q can only come from a non-finite velocity or
+        # acceleration, which reaches v in the same RK4 step: v alone is
+        # checked (and v @ v also overflows once |v| > 1e154).
+        if not math.isfinite(v @ v):
             return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
     return n_steps + 1, None
 
@@ -179,30 +192,40 @@ def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
 
 
 def _rk4_euclidean(plant, fd, q, v, tau, h):
-    """One RK4 step of (q, v) for nq == nv, where q moves by addition."""
+    """One RK4 step of (q, v) for nq == nv, where q moves by addition.
+
+    The textbook tableau, operation for operation: a folded form (the
+    stage slopes of q are the stage velocities) saves two NumPy calls but
+    rounds differently, and the finite-time laws amplify round-off near
+    zero error (docs/performance.md), so rollouts would no longer match the
+    textbook loop to 1e-12.
+    """
+    hh = 0.5 * h
     a1 = fd(q, v, tau)
-    v2 = v + (0.5 * h) * a1
-    a2 = fd(q + (0.5 * h) * v, v2, tau)
-    v3 = v + (0.5 * h) * a2
-    a3 = fd(q + (0.5 * h) * v2, v3, tau)
+    v2 = v + hh * a1
+    a2 = fd(q + hh * v, v2, tau)
+    v3 = v + hh * a2
+    a3 = fd(q + hh * v2, v3, tau)
     v4 = v + h * a3
     a4 = fd(q + h * v3, v4, tau)
-    q_next = q + (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
-    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    h6 = h / 6.0
+    q_next = q + h6 * (v + 2.0 * (v2 + v3) + v4)
+    v_next = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
     return q_next, v_next
 
 
 def _rk4_lie_group(plant, fd, q, v, tau, h):
     """One RK4 step with every stage's configuration on the Lie group."""
-    integrate = plant.integrate
+    model, integrate = plant.model, pin.integrate
+    hh = 0.5 * h
     a1 = fd(q, v, tau)
-    v2 = v + (0.5 * h) * a1
-    a2 = fd(integrate(q, (0.5 * h) * v), v2, tau)
-    v3 = v + (0.5 * h) * a2
-    a3 = fd(integrate(q, (0.5 * h) * v2), v3, tau)
+    v2 = v + hh * a1
+    a2 = fd(integrate(model, q, hh * v), v2, tau)
+    v3 = v + hh * a2
+    a3 = fd(integrate(model, q, hh * v2), v3, tau)
     v4 = v + h * a3
-    a4 = fd(integrate(q, h * v3), v4, tau)
-    q_next = integrate(q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
+    a4 = fd(integrate(model, q, h * v3), v4, tau)
+    q_next = integrate(model, q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
     v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
     return q_next, v_next
 

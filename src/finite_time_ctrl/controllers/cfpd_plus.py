@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy import copysign
+from numpy import fabs
 
-from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -57,12 +58,18 @@ class CFPDPlus(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (19), shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        C = pin.computeCoriolisMatrix(self._model, self._data, q, v)
-        tau = C @ v_d
-        tau += pin.rnea(self._model, self._data, q, self._zero_v, a_d)
-        tau -= self.Kp * sig(e, self.a1) + self.Kd * sig(de, self.a2)
-        if self.robot._has_damping:
+        model, data = self._model, self._data
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(model, q_d, q)
+        de = v - v_d
+        tau = pin.computeCoriolisMatrix(model, data, q, v) @ v_d
+        tau += pin.rnea(model, data, q, self._zero_v, a_d)
+        tau -= copysign(self.Kp * fabs(e) ** self.a1, e) + copysign(
+            self.Kd * fabs(de) ** self.a2, de
+        )
+        if self._damped:
             tau += self.robot.damping * v_d
         return tau
 

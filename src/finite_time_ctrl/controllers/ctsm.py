@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import pinocchio as pin
+from numpy import copysign
+from numpy import fabs
 
 from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
@@ -66,16 +68,22 @@ class CTSM(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (18) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        s = e + self.beta * sig(de, self.gamma)
+        # beta, k2, 1/(beta gamma) > 0: c Sig(x)^a = copysign(c |x|^a, x).
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        de = v - v_d
+        ade = fabs(de)
+        s = e + copysign(self.beta * ade**self.gamma, de)
         a_cmd = a_d - (
-            self._inv_beta_gamma * sig(de, self._two_minus_gamma)
+            copysign(self._inv_beta_gamma * ade**self._two_minus_gamma, de)
             + self.k1 * s
-            + self.k2 * sig(s, self.r)
+            + copysign(self.k2 * fabs(s) ** self.r, s)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau = tau + self.robot.damping * v
+        if self._damped:
+            tau += self.robot.damping * v
         return tau
 
     def _gains(self):

@@ -6,8 +6,9 @@ import warnings
 
 import numpy as np
 import pinocchio as pin
+from numpy import copysign
+from numpy import fabs
 
-from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -77,11 +78,23 @@ class FIDC(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        a_cmd = a_d - self.Kp * sig(e, self.a1) - self.Kd * sig(de, self.a2)
+        # The hot path of every rollout: each NumPy call on a short vector
+        # costs about as much as the RNEA itself, so the feedback is written
+        # with as few of them as possible. Kp > 0, hence
+        # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        de = v - v_d
+        a_cmd = (
+            a_d
+            - copysign(self.Kp * fabs(e) ** self.a1, e)
+            - copysign(self.Kd * fabs(de) ** self.a2, de)
+        )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau = tau + self.robot.damping * v
+        if self._damped:
+            tau += self.robot.damping * v
         return tau
 
     def _gains(self):

@@ -43,11 +43,14 @@ class IDC(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (17) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        a_cmd = a_d - self.Kp * e - self.Kd * de
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        a_cmd = a_d - self.Kp * e - self.Kd * (v - v_d)
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau = tau + self.robot.damping * v
+        if self._damped:
+            tau += self.robot.damping * v
         return tau
 
     def _gains(self):
