@@ -20,6 +20,7 @@ from .loading import load_robot
 from .robot import Robot
 from .rollout import Rollout
 from .simulate import simulate
+from .batch import simulate_batch
 from ._sig import sig
 
 __version__ = "0.1.0"
@@ -43,5 +44,6 @@ __all__ = [
     "metrics",
     "sig",
     "simulate",
+    "simulate_batch",
     "trajectories",
 ]

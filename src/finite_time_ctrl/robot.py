@@ -225,7 +225,8 @@ class Robot:
     def _forward_function(self):
         """Return the cheapest unchecked ``fd(q, v, tau) -> a`` for the model.
 
-        A bare ``pin.aba`` bound to the model and data when there is no
+        A bare ``pin.aba`` (world convention) bound to the model and data
+        when there is no
         damping and no mimic joint, so that the integrator pays for the
         Pinocchio call and nothing else; ``tau - D v`` first with damping;
         for mimic models (``aba`` refuses them), CRBA and the nonlinear
@@ -234,13 +235,17 @@ class Robot:
         """
         model, data = self.model, self.data
         aba, crba, nle = pin.aba, pin.crba, pin.nonLinearEffects
-        D = self.damping
+        D = self._damping
+        # The world-frame ABA: the one pin.abaInParallel runs, so that a
+        # batched rollout repeats a single one bit for bit. (pin.aba's
+        # default, the local frame, differs from it by round-off.)
+        world = pin.Convention.WORLD
         if not self.has_mimic:
             if not self._has_damping:
-                return functools.partial(aba, model, data)
+                return functools.partial(aba, model, data, convention=world)
 
             def fd_damped(q, v, tau):
-                return aba(model, data, q, v, tau - D * v)
+                return aba(model, data, q, v, tau - D * v, world)
 
             return fd_damped
         if self._has_damping:
