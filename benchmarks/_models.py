@@ -66,8 +66,11 @@ def load(name: str) -> Case:
     robot = ftc.Robot(model, name=name, urdf_path=path)
     n = robot.nv
     # Eq. (16)'s shape on every joint, amplitudes a few tenths of a radian
-    # about the neutral configuration, so no joint runs far.
-    offset = pin.neutral(model)
+    # about the middle of each joint's range (the neutral configuration
+    # where a range is not finite), so no joint leaves its limits.
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    finite = np.isfinite(lo) & np.isfinite(hi) & (hi - lo < 1e3)
+    offset = np.where(finite, 0.5 * (lo + hi), pin.neutral(model))
     traj = _OffsetTrajectory(offset, np.linspace(0.6, 0.3, n),
                              np.linspace(2.0, 3.0, n))
     q0 = offset + np.linspace(0.3, -0.3, n)

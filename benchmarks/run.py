@@ -1,0 +1,354 @@
+"""Run the benchmarks and write ``results/<date>.md`` and ``.json``.
+
+Usage (from a clone, after ``pip install -e ".[bench]"``)::
+
+    python benchmarks/run.py            # the full run, a few minutes
+    python benchmarks/run.py --quick    # fewer repeats, for a smoke test
+
+Each ``bench_*.py`` module holds asv-style classes: ``params`` and
+``param_names`` list the cases, ``setup(*params)`` prepares one, and each
+``time_*`` method is one timed operation. This runner times every case
+``--repeat`` times (each repeat calls the method often enough to last at
+least ``--min-time`` seconds), keeps the median per call, divides by the
+case's ``per`` (control steps, or robot-steps, per call) where it has one,
+and computes the ratios the performance targets are stated in.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import importlib
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from itertools import product
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+MODULES = ("bench_controller", "bench_rollout", "bench_batch", "bench_peers")
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _versions() -> dict:
+    import numpy
+    import pinocchio
+
+    import finite_time_ctrl
+
+    out = {
+        "python": platform.python_version(),
+        "pinocchio": pinocchio.__version__,
+        "numpy": numpy.__version__,
+        "finite_time_ctrl": finite_time_ctrl.__version__,
+    }
+    try:
+        import mujoco
+
+        out["mujoco"] = mujoco.__version__
+    except ImportError:
+        out["mujoco"] = None
+    try:
+        out["git_commit"] = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=HERE,
+            capture_output=True, text=True, check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        out["git_commit"] = None
+    return out
+
+
+def _time_case(obj, method, params, repeat, min_time):
+    """Return the per-call times [s] of ``repeat`` repeats."""
+    fn = getattr(obj, method)
+    fn(*params)  # warm-up (imports, caches, first-call costs)
+    t0 = time.perf_counter()
+    fn(*params)
+    once = time.perf_counter() - t0
+    number = max(1, int(min_time / max(once, 1e-9)))
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn(*params)
+        times.append((time.perf_counter() - t0) / number)
+    return times
+
+
+def run(repeat: int, min_time: float, only=None) -> list[dict]:
+    """Time every case of every module; return one record per case."""
+    records = []
+    for mod_name in MODULES:
+        mod = importlib.import_module(mod_name)
+        if mod_name == "bench_peers" and not mod.mujoco_available():
+            print("mujoco is not installed: its peer is skipped",
+                  file=sys.stderr)
+        for cls_name in dir(mod):
+            cls = getattr(mod, cls_name)
+            if not (isinstance(cls, type) and hasattr(cls, "params")):
+                continue
+            if cls.__module__ != mod.__name__:
+                continue
+            if cls_name == "MujocoPanda" and not mod.mujoco_available():
+                continue
+            methods = [m for m in dir(cls) if m.startswith("time_")]
+            for params in product(*cls.params):
+                if only and not any(o in f"{cls_name}{params}" for o in only):
+                    continue
+                obj = cls()
+                obj.setup(*params)
+                for method in methods:
+                    times = _time_case(obj, method, params, repeat, min_time)
+                    per = getattr(obj, "per", 1)
+                    rec = {
+                        "benchmark": f"{mod_name}.{cls_name}.{method}",
+                        "params": dict(zip(cls.param_names, params)),
+                        "median_s": statistics.median(times),
+                        "min_s": min(times),
+                        "max_s": max(times),
+                        "repeats": len(times),
+                        "per": per,
+                        "median_per_unit_s": statistics.median(times) / per,
+                    }
+                    records.append(rec)
+                    print(
+                        f"{rec['benchmark']:<55} {str(params):<28} "
+                        f"{rec['median_per_unit_s'] * 1e6:10.3f} us",
+                        file=sys.stderr,
+                    )
+    return records
+
+
+def _find(records, benchmark, **params):
+    for r in records:
+        if r["benchmark"].endswith(benchmark) and all(
+            r["params"].get(k) == v for k, v in params.items()
+        ):
+            return r["median_per_unit_s"]
+    return None
+
+
+def ratios(records) -> dict:
+    """The figures the targets are stated in (see benchmarks/README.md)."""
+    import _models
+    import bench_batch
+
+    out = {"controller": {}, "rollout": {}, "batch": {}, "peers": {}}
+    for robot in _models.NAMES:
+        rnea = _find(records, "BareRnea.time_rnea", robot=robot)
+        row = {"rnea_us": rnea * 1e6}
+        for law in ("FIDC", "IDC", "CTSM", "CFPD+"):
+            t = _find(records, "ControllerStep.time_compute_torque",
+                      robot=robot, law=law)
+            tc = _find(records, "ControllerStep.time_torque_checked",
+                       robot=robot, law=law)
+            row[law] = {"us": t * 1e6, "x_rnea": t / rnea,
+                        "checked_us": tc * 1e6, "checked_x_rnea": tc / rnea}
+        out["controller"][robot] = row
+    for robot in _models.NAMES:
+        sim = _find(records, "Rollout.time_simulate", robot=robot)
+        floor = _find(records, "PinocchioFloor.time_floor", robot=robot)
+        nv = _models.load(robot).robot.nv
+        out["rollout"][robot] = {
+            "nv": nv,
+            "step_us": sim * 1e6,
+            "floor_us": floor * 1e6,
+            "x_floor": sim / floor,
+            "overhead_us": (sim - floor) * 1e6,
+        }
+    seq = _find(records, "Sequential.time_simulate_loop")
+    out["batch"]["sequential_robot_steps_per_s"] = 1.0 / seq
+    for n_threads in bench_batch.Batch.params[1]:
+        for n in bench_batch.Batch.params[0]:
+            t = _find(records, "Batch.time_simulate_batch", n_members=n,
+                      n_threads=n_threads)
+            out["batch"][f"N={n}, threads={n_threads}"] = {
+                "robot_steps_per_s": 1.0 / t,
+                "us_per_robot_step": t * 1e6,
+                "x_sequential": seq / t,
+            }
+    mj = _find(records, "MujocoPanda.time_mujoco")
+    ours_panda = out["rollout"]["panda"]["step_us"] * 1e-6
+    if mj is not None:
+        out["peers"]["mujoco_panda"] = {
+            "step_us": mj * 1e6,
+            "ours_step_us": ours_panda * 1e6,
+            "ours_over_peer": ours_panda / mj,
+        }
+    cf = _find(records, "ClosedForm2Dof.time_closed_form")
+    ours_2 = out["rollout"]["paper_2dof"]["step_us"] * 1e-6
+    out["peers"]["closed_form_2dof_floats"] = {
+        "step_us": cf * 1e6,
+        "ours_step_us": ours_2 * 1e6,
+        "ours_over_peer": ours_2 / cf,
+    }
+    return out
+
+
+def _verdict(ok):
+    return "met" if ok else "**missed**"
+
+
+def markdown(env, r) -> str:
+    """Render the report."""
+    lines = [
+        f"# Benchmark results, {env['date']}",
+        "",
+        f"- CPU: {env['cpu']} ({env['cores']} usable cores)",
+        f"- Python {env['versions']['python']}, Pinocchio "
+        f"{env['versions']['pinocchio']}, NumPy {env['versions']['numpy']}"
+        f", MuJoCo {env['versions']['mujoco']}",
+        f"- finite_time_ctrl {env['versions']['finite_time_ctrl']} at "
+        f"commit {env['versions']['git_commit']}",
+        f"- Load average before / after: {env['load_before']} / "
+        f"{env['load_after']} (a shared machine: other processes may have "
+        "been running)",
+        f"- Medians over {env['repeats']} repeats of at least "
+        f"{env['min_time']} s each; command: `{env['command']}`",
+        "",
+        "## 1. Controller step (target: FIDC at most 3x one bare rnea, "
+        "2-DOF arm and Panda)",
+        "",
+        "| robot | nv | rnea [us] | FIDC [us] | FIDC / rnea | IDC / rnea |"
+        " CTSM / rnea | CFPD+ / rnea | FIDC.torque (checked) / rnea |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for robot, row in r["controller"].items():
+        nv = r["rollout"][robot]["nv"]
+        lines.append(
+            f"| {robot} | {nv} | {row['rnea_us']:.2f} | "
+            f"{row['FIDC']['us']:.2f} | {row['FIDC']['x_rnea']:.2f} | "
+            f"{row['IDC']['x_rnea']:.2f} | {row['CTSM']['x_rnea']:.2f} | "
+            f"{row['CFPD+']['x_rnea']:.2f} | "
+            f"{row['FIDC']['checked_x_rnea']:.2f} |"
+        )
+    for robot in ("paper_2dof", "panda"):
+        x = r["controller"][robot]["FIDC"]["x_rnea"]
+        lines.append("")
+        lines.append(
+            f"- {robot}: FIDC / rnea = {x:.2f}, target <= 3: "
+            f"{_verdict(x <= 3.0)}"
+            + ("" if x <= 3.0 else f" by a factor {x / 3.0:.2f}")
+        )
+    lines += [
+        "",
+        "## 2. Single rollout, 5 s at 1 ms, RK4, one sub-step, FIDC "
+        "(target: at most 2x its Pinocchio calls)",
+        "",
+        "The floor is the Pinocchio calls of one step, timed bare from "
+        "Python in the same run: 1 rnea + 4 aba (world convention), or "
+        "1 rnea + 4 (crba + nonLinearEffects) for the mimic paper arm.",
+        "",
+        "| robot | nv | step [us] | floor [us] | step / floor | overhead "
+        "[us] | target |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for robot, row in r["rollout"].items():
+        lines.append(
+            f"| {robot} | {row['nv']} | {row['step_us']:.1f} | "
+            f"{row['floor_us']:.1f} | {row['x_floor']:.2f} | "
+            f"{row['overhead_us']:.1f} | {_verdict(row['x_floor'] <= 2.0)} |"
+        )
+    lines += [
+        "",
+        "The overhead (step minus floor) is the Python and NumPy work of "
+        "the loop; it is nearly independent of nv, while the floor grows "
+        "with nv, so the ratio falls as robots grow.",
+        "",
+        "## 3. Batched rollouts, Panda, FIDC (target: N = 256 at least 5x "
+        "sequential and at least 200 000 robot-steps/s)",
+        "",
+        f"Sequential `simulate` loop: "
+        f"{r['batch']['sequential_robot_steps_per_s']:,.0f} robot-steps/s.",
+        "",
+        "| batch | robot-steps/s | us per robot-step | x sequential | "
+        "target |",
+        "|---|---|---|---|---|",
+    ]
+    for key, row in r["batch"].items():
+        if not isinstance(row, dict):
+            continue
+        ok = row["x_sequential"] >= 5.0 and row["robot_steps_per_s"] >= 2e5
+        lines.append(
+            f"| {key} | {row['robot_steps_per_s']:,.0f} | "
+            f"{row['us_per_robot_step']:.2f} | {row['x_sequential']:.1f} | "
+            f"{_verdict(ok)} |"
+        )
+    lines += [
+        "",
+        "## 4. Peers, the same computed-torque rollout (5 s, 1 ms, RK4)",
+        "",
+        "| peer | peer step [us] | our step [us] | ours / peer |",
+        "|---|---|---|---|",
+    ]
+    names = {
+        "mujoco_panda": "MuJoCo, Panda from URDF (meshes stripped)",
+        "closed_form_2dof_floats": "closed-form Eq. (15) in Python floats",
+    }
+    for key, row in r["peers"].items():
+        lines.append(
+            f"| {names[key]} | {row['step_us']:.1f} | "
+            f"{row['ours_step_us']:.1f} | {row['ours_over_peer']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--min-time", type=float, default=0.2,
+                        help="seconds per repeat, at least one call")
+    parser.add_argument("--quick", action="store_true",
+                        help="3 repeats of 0.05 s (a smoke test)")
+    parser.add_argument("--out", type=Path, default=HERE / "results")
+    parser.add_argument("--only", nargs="*",
+                        help="run only cases whose name contains one of these"
+                        " (no report is written)")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.repeat, args.min_time = 3, 0.05
+    env = {
+        "date": _dt.datetime.now(_dt.timezone.utc).strftime(
+            "%Y-%m-%d %H:%M UTC"),
+        "cpu": _cpu(),
+        "cores": len(os.sched_getaffinity(0))
+        if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+        "versions": _versions(),
+        "load_before": [round(x, 2) for x in os.getloadavg()],
+        "repeats": args.repeat,
+        "min_time": args.min_time,
+        "command": "python benchmarks/run.py"
+        + (" --quick" if args.quick else "")
+        + ("" if args.repeat == 7 or args.quick else f" --repeat "
+           f"{args.repeat}"),
+    }
+    records = run(args.repeat, args.min_time, args.only)
+    if args.only:
+        return
+    env["load_after"] = [round(x, 2) for x in os.getloadavg()]
+    r = ratios(records)
+    args.out.mkdir(parents=True, exist_ok=True)
+    stem = env["date"][:10]
+    (args.out / f"{stem}.json").write_text(json.dumps(
+        {"environment": env, "ratios": r, "records": records}, indent=1))
+    (args.out / f"{stem}.md").write_text(markdown(env, r))
+    print(f"wrote {args.out / stem}.md and .json", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
