@@ -208,19 +208,22 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
 
 
 def _divergence_message(plant, q, v, t):
+    """Name the joint of a non-finite (or overflowing, > 1e150) state."""
     names = plant.joint_names
-    bad_v = np.flatnonzero(~np.isfinite(v))
-    if bad_v.size:
-        i = int(bad_v[0])
+    with np.errstate(invalid="ignore"):
+        bad_v = ~np.isfinite(v) | (np.abs(v) > 1e150)
+        bad_q = ~np.isfinite(q) | (np.abs(q) > 1e150)
+    if bad_v.any():
+        i = int(np.argmax(bad_v))
         name = names[i] if i < len(names) else f"#{i}"
         return (
             f"the plant diverged at t={t:.6g} s: the velocity of joint "
-            f"{name!r} (index {i}) is {v[i]!r}"
+            f"{name!r} (index {i}) is {float(v[i])!r}"
         )
-    i = int(np.flatnonzero(~np.isfinite(q))[0])
+    i = int(np.argmax(bad_q))
     return (
         f"the plant diverged at t={t:.6g} s: configuration entry {i} is "
-        f"{q[i]!r}"
+        f"{float(q[i])!r}"
     )
 
 

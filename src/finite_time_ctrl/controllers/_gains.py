@@ -35,7 +35,7 @@ def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
             i, j = np.argwhere(off != 0.0)[0]
             raise GainError(
                 f"{name} must be diagonal ({where}); got {name}[{i}, {j}]="
-                f"{arr[i, j]!r}"
+                f"{float(arr[i, j])!r}"
             )
         arr = np.diag(arr).copy()
     elif arr.shape != (nv,):
@@ -48,7 +48,7 @@ def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
         i = int(np.argmax(bad))
         raise GainError(
             f"{name} must be positive definite diagonal: every entry a finite "
-            f"number > 0 ({where}); got {name}[{i}]={arr[i]!r}"
+            f"number > 0 ({where}); got {name}[{i}]={float(arr[i])!r}"
         )
     return arr
 
@@ -90,7 +90,8 @@ def exponent_in(
     bad = ~(np.isfinite(flat) & (flat > low) & (flat < high))
     if np.any(bad):
         i = int(np.argmax(bad))
-        shown = f"{name}={flat[i]!r}" if not nv else f"{name}[{i}]={flat[i]!r}"
+        val = float(flat[i])
+        shown = f"{name}={val!r}" if not nv else f"{name}[{i}]={val!r}"
         raise GainError(
             f"{name} must lie in the open interval ({low:g}, {high:g}) "
             f"({where}); got {shown}"

@@ -1,0 +1,157 @@
+"""Section 5 of [SuZheng2011]_: the setup, the four rollouts, the outputs.
+
+The setup is the paper's: the 2-DOF arm of Eq. (15) (``paper_2dof``), the
+reference of Eq. (16), ``q(0) = (2, -1)``, ``v(0) = 0``, a sampling period
+of 1 ms, 5 s, and the gains of Section 5.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from . import metrics
+from .controllers import CFPDPlus, CTSM, FIDC, IDC
+from .loading import load_robot
+from .simulate import simulate
+from .trajectories import PaperTrajectory
+
+#: Initial configuration of Section 5 [rad].
+Q0 = (2.0, -1.0)
+#: Sampling period of Section 5 [s].
+DT = 1e-3
+#: Duration of the figures of Section 5 [s].
+T_FINAL = 5.0
+
+#: The gains of Section 5, keyed by the paper's controller names.
+GAINS = {
+    "FIDC": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
+    "IDC": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0)},
+    "CTSM": {
+        "beta": (0.5, 0.5),
+        "gamma": (1.5, 1.5),
+        "k1": (25.0, 25.0),
+        "k2": (20.0, 20.0),
+        "r": 0.2,
+    },
+    "CFPD+": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
+}
+
+_CLASSES = {"FIDC": FIDC, "IDC": IDC, "CTSM": CTSM, "CFPD+": CFPDPlus}
+
+
+def paper_controllers(robot=None) -> dict:
+    """Return the four controllers of Section 5 with the paper's gains.
+
+    Args:
+        robot: The controllers' nominal model; the bundled ``paper_2dof``
+            if omitted. Each controller gets the same robot object.
+
+    Returns:
+        ``{"FIDC": FIDC, "IDC": IDC, "CTSM": CTSM, "CFPD+": CFPDPlus}``.
+    """
+    robot = load_robot("paper_2dof") if robot is None else robot
+    return {name: cls(robot, **GAINS[name]) for name, cls in _CLASSES.items()}
+
+
+def paper_rollouts(plant=None, *, dt=DT, t_final=T_FINAL) -> dict:
+    """Run the four controllers of Section 5.
+
+    Args:
+        plant: The simulated arm; the bundled ``paper_2dof`` if omitted.
+            Each controller uses its own copy of the bundled arm as its
+            nominal model.
+        dt: Sampling period [s].
+        t_final: Duration [s].
+
+    Returns:
+        Rollouts keyed by controller name, in the paper's order.
+    """
+    plant = load_robot("paper_2dof") if plant is None else plant
+    trajectory = PaperTrajectory()
+    return {
+        name: simulate(
+            plant, ctrl, trajectory, Q0, t_final=t_final, dt=dt
+        )
+        for name, ctrl in paper_controllers().items()
+    }
+
+
+def metrics_document(rollouts: dict) -> dict:
+    """Return the ``metrics.json`` document of a set of rollouts.
+
+    Args:
+        rollouts: Rollouts keyed by controller name.
+
+    Returns:
+        ``{"controllers": {name: {"joints": [...]}}}`` with the per-joint
+        figures of :func:`finite_time_ctrl.metrics.joint_metrics`.
+    """
+    return {
+        "controllers": {
+            name: {"joints": metrics.joint_metrics(ro)}
+            for name, ro in rollouts.items()
+        }
+    }
+
+
+def format_table(document: dict) -> str:
+    """Return the metrics document as a plain-text table."""
+    head = (
+        f"{'controller':<10} {'joint':>5} {'tau(0)':>9} {'max|tau|':>9} "
+        f"{'T(1e-2)':>8} {'T(1e-3)':>8} {'T(1e-4)':>8} {'|e(5s)|':>9} "
+        f"{'rms e':>8} {'d2 tau':>8}"
+    )
+    lines = [head, "-" * len(head)]
+    for name, entry in document["controllers"].items():
+        for j, m in enumerate(entry["joints"], start=1):
+            st = [
+                "never" if s is None else f"{s:.3f}"
+                for s in m["settling_time"].values()
+            ]
+            lines.append(
+                f"{name:<10} {j:>5} {m['tau0']:>9.2f} "
+                f"{m['peak_abs_tau']:>9.2f} {st[0]:>8} {st[1]:>8} "
+                f"{st[2]:>8} {m['final_abs_e']:>9.2e} {m['rms_e']:>8.4f} "
+                f"{m['tau_rms_second_difference']:>8.4f}"
+            )
+    lines.append(
+        "T(tol): settling time [s], the first time after which |e| < tol "
+        "[rad] to the end;\nd2 tau: RMS of the torque's second difference "
+        "[N m] (smoothness)."
+    )
+    return "\n".join(lines)
+
+
+def run_paper(out, *, figures=True, echo=print) -> dict:
+    """Reproduce Section 5 and write its outputs to ``out``.
+
+    Writes ``metrics.json``, one ``<name>.npz`` rollout per controller
+    (``CFPD+`` is written ``CFPD+.npz``) and, with ``figures``, the PNGs of
+    Figs 1–10.
+
+    Args:
+        out: Output directory, created if missing.
+        figures: Whether to draw the figures (needs matplotlib).
+        echo: Called with the table and the paths written; ``None`` for
+            silence.
+
+    Returns:
+        The rollouts keyed by controller name.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rollouts = paper_rollouts()
+    document = metrics_document(rollouts)
+    (out / "metrics.json").write_text(json.dumps(document, indent=2) + "\n")
+    for name, ro in rollouts.items():
+        ro.save(out / f"{name}.npz")
+    written = [out / "metrics.json"] + [out / f"{n}.npz" for n in rollouts]
+    if figures:
+        from .figures import paper_figures
+
+        written += paper_figures(rollouts, out)
+    if echo is not None:
+        echo(format_table(document))
+        echo(f"wrote {len(written)} files to {out}/")
+    return rollouts
