@@ -14,9 +14,7 @@ P = (8.77, 0.51, 0.76, 0.62, 74.48, 6.174)
 def mass_matrix(q):
     p1, p2, p3, p4, _, _ = P
     c2 = np.cos(q[1])
-    return np.array(
-        [[p1 + 2 * p2 * c2, p3 + p2 * c2], [p3 + p2 * c2, p4]]
-    )
+    return np.array([[p1 + 2 * p2 * c2, p3 + p2 * c2], [p3 + p2 * c2, p4]])
 
 
 def coriolis_matrix(q, v):
@@ -71,8 +69,10 @@ def idc(q, v, qd, vd, ad, Kp, Kd):
 
 def ctsm(q, v, qd, vd, ad, beta, gamma, k1, k2, r):
     e, de = q - qd, v - vd
-    s = e + beta * sig(de, gamma[0]) if np.all(gamma == gamma[0]) else (
-        e + beta * np.array([sig([d], g)[0] for d, g in zip(de, gamma)])
+    s = (
+        e + beta * sig(de, gamma[0])
+        if np.all(gamma == gamma[0])
+        else (e + beta * np.array([sig([d], g)[0] for d, g in zip(de, gamma)]))
     )
     bracket = (
         np.array(
@@ -82,9 +82,7 @@ def ctsm(q, v, qd, vd, ad, beta, gamma, k1, k2, r):
         + k2 * sig(s, r)
     )
     M = mass_matrix(q)
-    return (
-        M @ ad + coriolis_matrix(q, v) @ v + gravity(q) - M @ bracket
-    )
+    return M @ ad + coriolis_matrix(q, v) @ v + gravity(q) - M @ bracket
 
 
 def cfpd_plus(q, v, qd, vd, ad, Kp, Kd, a1, a2):

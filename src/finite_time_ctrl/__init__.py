@@ -6,7 +6,8 @@ three controllers it is compared with.
 """
 
 from . import metrics, trajectories
-from .controllers import CFPDPlus, Controller, CTSM, FIDC, IDC
+from ._sig import sig
+from .controllers import CTSM, FIDC, IDC, CFPDPlus, Controller
 from .exceptions import (
     FiniteTimeCtrlError,
     GainError,
@@ -20,7 +21,6 @@ from .loading import load_robot
 from .robot import Robot
 from .rollout import Rollout
 from .simulate import simulate
-from ._sig import sig
 
 __version__ = "0.1.0"
 

@@ -11,26 +11,76 @@ from pathlib import Path
 
 #: (figure number, kind, controllers drawn, title, paper's y-ranges per link)
 PAPER_FIGURES = (
-    (1, "e", ("IDC", "FIDC"), "Position tracking errors vs. IDC",
-     ((-0.5, 2.0), (-1.0, 0.5))),
-    (2, "de", ("IDC", "FIDC"), "Velocity tracking errors vs. IDC",
-     ((-4.0, 1.0), (-1.0, 3.0))),
-    (3, "tau", ("IDC",), "Input torques of IDC",
-     ((-1000.0, 500.0), (-80.0, 20.0))),
-    (4, "tau", ("FIDC",), "Input torques of FIDC",
-     ((-600.0, 200.0), (-60.0, 20.0))),
-    (5, "e", ("CTSM", "FIDC"), "Position tracking errors vs. CTSM",
-     ((-0.5, 2.0), (-1.0, 0.5))),
-    (6, "de", ("CTSM", "FIDC"), "Velocity tracking errors vs. CTSM",
-     ((-4.0, 1.0), (-1.0, 3.0))),
-    (7, "tau", ("CTSM",), "Input torques of CTSM",
-     ((-600.0, 200.0), (-60.0, 20.0))),
-    (8, "e", ("CFPD+", "FIDC"), "Position tracking errors vs. CFPD+",
-     ((-0.5, 2.0), (-1.0, 0.5))),
-    (9, "de", ("CFPD+", "FIDC"), "Velocity tracking errors vs. CFPD+",
-     ((-4.0, 1.0), (-1.0, 3.0))),
-    (10, "tau", ("CFPD+",), "Input torques of CFPD+",
-     ((-150.0, 100.0), (-50.0, 150.0))),
+    (
+        1,
+        "e",
+        ("IDC", "FIDC"),
+        "Position tracking errors vs. IDC",
+        ((-0.5, 2.0), (-1.0, 0.5)),
+    ),
+    (
+        2,
+        "de",
+        ("IDC", "FIDC"),
+        "Velocity tracking errors vs. IDC",
+        ((-4.0, 1.0), (-1.0, 3.0)),
+    ),
+    (
+        3,
+        "tau",
+        ("IDC",),
+        "Input torques of IDC",
+        ((-1000.0, 500.0), (-80.0, 20.0)),
+    ),
+    (
+        4,
+        "tau",
+        ("FIDC",),
+        "Input torques of FIDC",
+        ((-600.0, 200.0), (-60.0, 20.0)),
+    ),
+    (
+        5,
+        "e",
+        ("CTSM", "FIDC"),
+        "Position tracking errors vs. CTSM",
+        ((-0.5, 2.0), (-1.0, 0.5)),
+    ),
+    (
+        6,
+        "de",
+        ("CTSM", "FIDC"),
+        "Velocity tracking errors vs. CTSM",
+        ((-4.0, 1.0), (-1.0, 3.0)),
+    ),
+    (
+        7,
+        "tau",
+        ("CTSM",),
+        "Input torques of CTSM",
+        ((-600.0, 200.0), (-60.0, 20.0)),
+    ),
+    (
+        8,
+        "e",
+        ("CFPD+", "FIDC"),
+        "Position tracking errors vs. CFPD+",
+        ((-0.5, 2.0), (-1.0, 0.5)),
+    ),
+    (
+        9,
+        "de",
+        ("CFPD+", "FIDC"),
+        "Velocity tracking errors vs. CFPD+",
+        ((-4.0, 1.0), (-1.0, 3.0)),
+    ),
+    (
+        10,
+        "tau",
+        ("CFPD+",),
+        "Input torques of CFPD+",
+        ((-150.0, 100.0), (-50.0, 150.0)),
+    ),
 )
 
 _YLABEL = {
@@ -77,7 +127,9 @@ def paper_figures(rollouts: dict, out_dir) -> list[Path]:
             for name in names:
                 ro = rollouts[name]
                 ax.plot(
-                    ro.t, getattr(ro, kind)[:, j], label=name,
+                    ro.t,
+                    getattr(ro, kind)[:, j],
+                    label=name,
                     **_STYLE[name],
                 )
             ax.set_ylim(*ylims[j])

@@ -53,6 +53,4 @@ def _from_urdf(path: Path, name: str, package_dirs) -> Robot:
         model = pin.buildModelFromUrdf(str(path), mimic=True)
     except (RuntimeError, ValueError) as err:
         raise ModelError(f"cannot parse URDF {path}: {err}") from err
-    return Robot(
-        model, name=name, urdf_path=path, package_dirs=package_dirs
-    )
+    return Robot(model, name=name, urdf_path=path, package_dirs=package_dirs)

@@ -11,7 +11,7 @@ import json
 from pathlib import Path
 
 from . import metrics
-from .controllers import CFPDPlus, CTSM, FIDC, IDC
+from .controllers import CTSM, FIDC, IDC, CFPDPlus
 from .loading import load_robot
 from .simulate import simulate
 from .trajectories import PaperTrajectory
@@ -70,9 +70,7 @@ def paper_rollouts(plant=None, *, dt=DT, t_final=T_FINAL) -> dict:
     plant = load_robot("paper_2dof") if plant is None else plant
     trajectory = PaperTrajectory()
     return {
-        name: simulate(
-            plant, ctrl, trajectory, Q0, t_final=t_final, dt=dt
-        )
+        name: simulate(plant, ctrl, trajectory, Q0, t_final=t_final, dt=dt)
         for name, ctrl in paper_controllers().items()
     }
 

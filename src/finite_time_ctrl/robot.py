@@ -157,9 +157,7 @@ class Robot:
         Args:
             q: Configuration, shape (nq,).
         """
-        return pin.computeGeneralizedGravity(
-            self.model, self.data, self._q(q)
-        )
+        return pin.computeGeneralizedGravity(self.model, self.data, self._q(q))
 
     def nonlinear_effects(self, q, v) -> np.ndarray:
         """Return C(q, v) v + D v + g(q), shape (nv,), [N m].
@@ -183,9 +181,7 @@ class Robot:
             a: Acceleration, shape (nv,) [rad/s^2].
         """
         v = self._v(v, "v")
-        tau = pin.rnea(
-            self.model, self.data, self._q(q), v, self._v(a, "a")
-        )
+        tau = pin.rnea(self.model, self.data, self._q(q), v, self._v(a, "a"))
         if self._has_damping:
             tau = tau + self.damping * v
         return tau
@@ -201,9 +197,7 @@ class Robot:
             v: Velocity, shape (nv,) [rad/s].
             tau: Joint torque, shape (nv,) [N m].
         """
-        return self._forward(
-            self._q(q), self._v(v, "v"), self._v(tau, "tau")
-        )
+        return self._forward(self._q(q), self._v(v, "v"), self._v(tau, "tau"))
 
     def _forward(self, q, v, tau):
         """Forward dynamics without input checks (the integrator's path)."""

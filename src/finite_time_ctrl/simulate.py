@@ -77,11 +77,30 @@ def simulate(
     # NumPy's overflow warnings on the way there would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
         n_done, failure = _loop(
-            plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps,
-            substeps, dt,
+            plant,
+            torque,
+            step,
+            fd,
+            q,
+            v,
+            ref,
+            Q,
+            V,
+            TAU,
+            n_steps,
+            substeps,
+            dt,
         )
     rollout = _make_rollout(
-        plant, controller, trajectory, t, ref, Q, V, TAU, n_done,
+        plant,
+        controller,
+        trajectory,
+        t,
+        ref,
+        Q,
+        V,
+        TAU,
+        n_done,
         settings={
             "dt": float(dt),
             "substeps": int(substeps),
@@ -99,8 +118,9 @@ def simulate(
     return rollout
 
 
-def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
-          dt):
+def _loop(
+    plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps, dt
+):
     """Run the sampled-data loop; return (samples done, failure or None)."""
     h = dt / substeps
     ref_q, ref_v, ref_a = ref
@@ -245,6 +265,14 @@ def _make_rollout(
         joint_names=plant.joint_names,
     )
     return Rollout(
-        t=t, q=Q, v=V, tau=TAU, q_d=q_d, v_d=v_d, a_d=a_d, e=e,
-        de=V - v_d, settings=settings,
+        t=t,
+        q=Q,
+        v=V,
+        tau=TAU,
+        q_d=q_d,
+        v_d=v_d,
+        a_d=a_d,
+        e=e,
+        de=V - v_d,
+        settings=settings,
     )

@@ -10,6 +10,7 @@ controllers' declarations on it.
 from __future__ import annotations
 
 import numpy as np
+
 from finite_time_ctrl.trajectories import Trajectory
 
 # A reference state at which the closed loop is evaluated (any will do:

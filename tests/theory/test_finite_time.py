@@ -23,9 +23,7 @@ PERIODS = (4e-3, 2e-3, 1e-3, 5e-4)  # [s]
 
 
 def _floor(ctrl, dt, trajectory, t_final=6.0, window=1.0):
-    ro = ftc.simulate(
-        ctrl.robot, ctrl, trajectory, Q0, t_final=t_final, dt=dt
-    )
+    ro = ftc.simulate(ctrl.robot, ctrl, trajectory, Q0, t_final=t_final, dt=dt)
     last = ro.t >= t_final - window
     return np.abs(ro.e[last]).max(axis=0), np.abs(ro.de[last]).max(axis=0)
 
@@ -41,7 +39,9 @@ def regulation():
     ctrls = paper_controllers()
     out = {}
     for name in ("FIDC", "IDC"):
-        floors = [_floor(ctrls[name], dt, Constant(SET_POINT)) for dt in PERIODS]
+        floors = [
+            _floor(ctrls[name], dt, Constant(SET_POINT)) for dt in PERIODS
+        ]
         out[name] = (
             np.array([f[0] for f in floors]),
             np.array([f[1] for f in floors]),
@@ -97,7 +97,10 @@ def test_fidc_tracking_error_is_a_sampling_effect(paper_arm):
     """
     ctrls = paper_controllers(paper_arm)
     e = np.array(
-        [_floor(ctrls["FIDC"], dt, PaperTrajectory(), 5.0)[0] for dt in PERIODS]
+        [
+            _floor(ctrls["FIDC"], dt, PaperTrajectory(), 5.0)[0]
+            for dt in PERIODS
+        ]
     )
     # Slope 2 from the bound above; the constant differs per joint and the
     # fit over a factor 8 of tau lands within 0.5 of it.
@@ -135,7 +138,10 @@ def test_settling_time_scales_under_dilation(paper_arm):
     for eps in eps_values:
         dt_eps = eps ** (-k) * dt
         T_eps = _settling(
-            ctrl, eps**r1 * e0, eps**r1 * tol, dt_eps,
+            ctrl,
+            eps**r1 * e0,
+            eps**r1 * tol,
+            dt_eps,
             round(3.0 * eps ** (-k) / dt_eps) * dt_eps,
         )
         np.testing.assert_allclose(T_eps, eps ** (-k) * T, atol=3 * dt_eps)
@@ -149,7 +155,9 @@ def test_gain_scaling_speeds_up_the_error_dynamics(paper_arm):
     base = paper_controllers(paper_arm)["FIDC"]
     c = 2.0
     fast = ftc.FIDC(
-        paper_arm, Kp=c**2 * base.Kp, Kd=c ** (2 - base.a2) * base.Kd,
+        paper_arm,
+        Kp=c**2 * base.Kp,
+        Kd=c ** (2 - base.a2) * base.Kd,
         a1=base.a1,
     )
     e0, tol, dt = np.array([0.8, -0.5]), 1e-3, 2e-4
@@ -168,8 +176,10 @@ def test_fidc_settles_faster_than_every_baseline_on_the_paper_setup():
     }
     T = {
         name: np.array(
-            [np.inf if s is None else s
-             for s in ftc.metrics.settling_time(ro, 1e-3)]
+            [
+                np.inf if s is None else s
+                for s in ftc.metrics.settling_time(ro, 1e-3)
+            ]
         )
         for name, ro in rollouts.items()
     }

@@ -73,8 +73,11 @@ def test_fidc_is_homogeneous_for_other_a1(a1, paper_arm, rng):
     ctrl = ftc.FIDC(paper_arm, Kp=[7.0, 3.0], Kd=[4.0, 2.0], a1=a1)
     assert (
         _residual(
-            ctrl, paper_arm, ctrl.homogeneity_weights,
-            ctrl.homogeneity_degree, rng,
+            ctrl,
+            paper_arm,
+            ctrl.homogeneity_weights,
+            ctrl.homogeneity_degree,
+            rng,
         )
         < RTOL
     )

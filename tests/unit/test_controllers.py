@@ -18,8 +18,12 @@ CLOSED_FORM = {
         *x, np.array([50.0, 40.0]), np.array([25.0, 20.0])
     ),
     "CTSM": lambda *x: cf.ctsm(
-        *x, np.full(2, 0.5), np.full(2, 1.5), np.full(2, 25.0),
-        np.full(2, 20.0), 0.2,
+        *x,
+        np.full(2, 0.5),
+        np.full(2, 1.5),
+        np.full(2, 25.0),
+        np.full(2, 20.0),
+        0.2,
     ),
     "CFPD+": lambda *x: cf.cfpd_plus(
         *x, np.array([50.0, 40.0]), np.array([25.0, 20.0]), 0.5, 2 / 3
@@ -39,7 +43,9 @@ def test_torque_equals_closed_form(name, paper_arm, rng):
         # round-off of the recursions: 1e-12 relative to the largest term.
         scale = 1.0 + np.abs(expected).max()
         np.testing.assert_allclose(
-            ctrl.torque(q, v, qd, vd, ad), expected, rtol=0,
+            ctrl.torque(q, v, qd, vd, ad),
+            expected,
+            rtol=0,
             atol=1e-12 * scale,
         )
 
@@ -60,8 +66,14 @@ class _CallCounter:
     """Counts calls of Pinocchio's dynamics functions."""
 
     NAMES = (
-        "rnea", "aba", "crba", "nonLinearEffects", "computeCoriolisMatrix",
-        "computeGeneralizedGravity", "computeAllTerms", "computeMinverse",
+        "rnea",
+        "aba",
+        "crba",
+        "nonLinearEffects",
+        "computeCoriolisMatrix",
+        "computeGeneralizedGravity",
+        "computeAllTerms",
+        "computeMinverse",
     )
 
     def __init__(self, monkeypatch):
@@ -119,6 +131,7 @@ def test_damping_enters_every_controller(tmp_path, rng):
 
 # --- Gain validation -------------------------------------------------------
 
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [
@@ -159,8 +172,11 @@ def test_fidc_default_a2(paper_arm):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"gamma": (1.5, 2.0)}, r"gamma must lie in the open interval "
-         r"\(1, 2\).*gamma\[1\]=2\.0"),
+        (
+            {"gamma": (1.5, 2.0)},
+            r"gamma must lie in the open interval "
+            r"\(1, 2\).*gamma\[1\]=2\.0",
+        ),
         ({"gamma": 0.9}, r"gamma\[0\]=0\.9"),
         ({"r": 1.0}, r"r must lie in the open interval \(0, 1\).*r=1\.0"),
         ({"beta": (0.5, -0.5)}, r"beta.*beta\[1\]=-0\.5"),

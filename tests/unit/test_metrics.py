@@ -16,7 +16,15 @@ def _rollout(e, tau=None, dt=1e-3):
     tau = np.zeros_like(e) if tau is None else tau
     z = np.zeros_like(e)
     return Rollout(
-        t=t, q=e.copy(), v=z, tau=tau, q_d=z, v_d=z, a_d=z, e=e, de=z,
+        t=t,
+        q=e.copy(),
+        v=z,
+        tau=tau,
+        q_d=z,
+        v_d=z,
+        a_d=z,
+        e=e,
+        de=z,
         settings={"dt": dt},
     )
 
@@ -65,9 +73,7 @@ def test_smoothness_zero_for_a_ramp_and_known_for_chatter():
     ramp = np.linspace(0, 10, n)[:, None]
     chatter = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)[:, None]
     tau = np.hstack([ramp, chatter])
-    d2 = metrics.torque_rms_second_difference(
-        _rollout(np.zeros((n, 2)), tau)
-    )
+    d2 = metrics.torque_rms_second_difference(_rollout(np.zeros((n, 2)), tau))
     # A ramp has zero second difference; +-1 alternation gives +-4.
     assert d2[0] == pytest.approx(0.0, abs=1e-12)
     assert d2[1] == pytest.approx(4.0, rel=1e-15)
@@ -79,8 +85,14 @@ def test_joint_metrics_layout():
     joints = metrics.joint_metrics(_rollout(e, tau))
     assert len(joints) == 2
     assert set(joints[0]) == {
-        "tau0", "peak_abs_tau", "t_peak_abs_tau", "settling_time",
-        "final_abs_e", "final_abs_de", "rms_e", "tau_rms_second_difference",
+        "tau0",
+        "peak_abs_tau",
+        "t_peak_abs_tau",
+        "settling_time",
+        "final_abs_e",
+        "final_abs_de",
+        "rms_e",
+        "tau_rms_second_difference",
     }
     assert list(joints[0]["settling_time"]) == ["1e-2", "1e-3", "1e-4"]
     assert joints[0]["settling_time"]["1e-2"] == pytest.approx(2e-3)

@@ -93,7 +93,10 @@ def test_inverse_and_forward_dynamics_match_eq15(paper_arm, rng):
     assert paper_arm.has_mimic
     with pytest.raises(RuntimeError, match="[Mm]imic"):
         pin.aba(
-            paper_arm.model, paper_arm.data, np.zeros(2), np.zeros(2),
+            paper_arm.model,
+            paper_arm.data,
+            np.zeros(2),
+            np.zeros(2),
             np.zeros(2),
         )
     for _ in range(20):
@@ -178,23 +181,23 @@ def _parse_inertials(path):
             continue
         mass = float(inertial.find("mass").get("value"))
         i = inertial.find("inertia")
-        I = np.array(
+        inertia = np.array(
             [
                 [float(i.get(k)) for k in ("ixx", "ixy", "ixz")],
                 [float(i.get(k)) for k in ("ixy", "iyy", "iyz")],
                 [float(i.get(k)) for k in ("ixz", "iyz", "izz")],
             ]
         )
-        yield link.get("name"), mass, I
+        yield link.get("name"), mass, inertia
 
 
 def test_bundled_arm_is_physical():
     """Positive masses, positive-definite inertias, triangle inequality."""
     links = list(_parse_inertials(bundled_robots()["paper_2dof"]))
     assert {name for name, _, _ in links} == {"link1", "link2", "rotor"}
-    for name, mass, I in links:
+    for name, mass, inertia in links:
         assert mass > 0, name
-        eig = np.linalg.eigvalsh(I)
+        eig = np.linalg.eigvalsh(inertia)
         assert eig.min() > 0, name
         # Principal moments: each at most the sum of the other two.
         assert eig.sum() - 2 * eig.max() >= 0, name

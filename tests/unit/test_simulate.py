@@ -35,7 +35,12 @@ def test_shapes_and_sample_times(paper_arm, fidc):
 def test_torque_is_the_controller_at_each_sample(paper_arm, fidc):
     """Zero-order hold: tau[k] is the law evaluated at (q[k], v[k], t_k)."""
     ro = ftc.simulate(
-        paper_arm, fidc, PaperTrajectory(), Q0, t_final=0.2, dt=1e-3,
+        paper_arm,
+        fidc,
+        PaperTrajectory(),
+        Q0,
+        t_final=0.2,
+        dt=1e-3,
         substeps=3,
     )
     for k in range(0, len(ro), 17):
@@ -52,13 +57,18 @@ def test_zoh_step_matches_an_independent_rk4(paper_arm, fidc):
     def f(x, tau):
         q, v = x[:2], x[2:]
         a = np.linalg.solve(
-            cf.mass_matrix(q), tau - cf.coriolis_matrix(q, v) @ v
-            - cf.gravity(q)
+            cf.mass_matrix(q),
+            tau - cf.coriolis_matrix(q, v) @ v - cf.gravity(q),
         )
         return np.concatenate([v, a])
 
     ro = ftc.simulate(
-        paper_arm, fidc, PaperTrajectory(), Q0, t_final=0.002, dt=1e-3,
+        paper_arm,
+        fidc,
+        PaperTrajectory(),
+        Q0,
+        t_final=0.002,
+        dt=1e-3,
         substeps=2,
     )
     x = np.concatenate([ro.q[0], ro.v[0]])
@@ -79,7 +89,12 @@ def test_rk4_is_fourth_order(paper_arm):
 
     def final(substeps):
         ro = ftc.simulate(
-            paper_arm, ctrl, PaperTrajectory(), Q0, t_final=0.5, dt=0.02,
+            paper_arm,
+            ctrl,
+            PaperTrajectory(),
+            Q0,
+            t_final=0.5,
+            dt=0.02,
             substeps=substeps,
         )
         return np.concatenate([ro.q[-1], ro.v[-1]])
@@ -143,17 +158,29 @@ def test_bad_settings(kwargs, error, match, paper_arm, fidc):
 def test_bad_shapes(paper_arm, fidc):
     with pytest.raises(ftc.ShapeError, match=r"q0 has shape \(3,\)"):
         ftc.simulate(
-            paper_arm, fidc, PaperTrajectory(), [1, 2, 3], t_final=0.01,
+            paper_arm,
+            fidc,
+            PaperTrajectory(),
+            [1, 2, 3],
+            t_final=0.01,
             dt=1e-3,
         )
     with pytest.raises(ftc.ShapeError, match=r"trajectory has nq=3"):
         ftc.simulate(
-            paper_arm, fidc, PaperTrajectory((1, 1, 1), (1, 2, 3)), Q0,
-            t_final=0.01, dt=1e-3,
+            paper_arm,
+            fidc,
+            PaperTrajectory((1, 1, 1), (1, 2, 3)),
+            Q0,
+            t_final=0.01,
+            dt=1e-3,
         )
     with pytest.raises(TypeError, match="load_robot"):
         ftc.simulate(
-            paper_arm.model, fidc, PaperTrajectory(), Q0, t_final=0.01,
+            paper_arm.model,
+            fidc,
+            PaperTrajectory(),
+            Q0,
+            t_final=0.01,
             dt=1e-3,
         )
 
@@ -164,7 +191,8 @@ def test_plant_and_model_may_differ(paper_arm):
 
     heavy = pin.Model(paper_arm.model)
     heavy.inertias[2] = pin.Inertia(
-        2 * heavy.inertias[2].mass, heavy.inertias[2].lever,
+        2 * heavy.inertias[2].mass,
+        heavy.inertias[2].lever,
         2 * heavy.inertias[2].inertia,
     )
     plant = ftc.Robot(heavy, name="heavy")
@@ -175,9 +203,7 @@ def test_plant_and_model_may_differ(paper_arm):
     mismatch = ftc.simulate(
         plant, ctrl, PaperTrajectory(), Q0, t_final=3.0, dt=1e-3
     )
-    assert np.abs(mismatch.e[-500:]).max() > 100 * np.abs(
-        exact.e[-500:]
-    ).max()
+    assert np.abs(mismatch.e[-500:]).max() > 100 * np.abs(exact.e[-500:]).max()
 
 
 def test_rollout_save_load_round_trips_exactly(tmp_path, paper_arm, fidc):
@@ -192,7 +218,9 @@ def test_rollout_save_load_round_trips_exactly(tmp_path, paper_arm, fidc):
         assert getattr(back, name).dtype == getattr(ro, name).dtype
     assert back.settings == ro.settings
     assert (back.success, back.status, back.message) == (
-        ro.success, ro.status, ro.message,
+        ro.success,
+        ro.status,
+        ro.message,
     )
 
 

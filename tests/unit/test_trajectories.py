@@ -13,9 +13,7 @@ from finite_time_ctrl.trajectories import PaperTrajectory, Trajectory
 def _eq16(t):
     """Eq. (16) with Python's math, one time at a time."""
     f = 1.0 - math.exp(-0.05 * t**3)
-    return np.array(
-        [1.57 * math.sin(2 * t) * f, 1.2 * math.sin(3 * t) * f]
-    )
+    return np.array([1.57 * math.sin(2 * t) * f, 1.2 * math.sin(3 * t) * f])
 
 
 def test_paper_trajectory_values():

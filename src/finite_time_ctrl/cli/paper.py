@@ -18,11 +18,14 @@ def add_parser(sub) -> None:
         ),
     )
     p.add_argument(
-        "--out", type=Path, default=Path("out"),
+        "--out",
+        type=Path,
+        default=Path("out"),
         help="output directory (default: out/)",
     )
     p.add_argument(
-        "--no-figures", action="store_true",
+        "--no-figures",
+        action="store_true",
         help="skip the PNG figures (no matplotlib needed)",
     )
     p.set_defaults(func=run)

@@ -52,7 +52,7 @@ class Trajectory(abc.ABC):
         return Reference(q[0], v[0], a[0])
 
     def sample(self, t) -> Reference:
-        """Return the reference at many times, shapes (N, nq), (N, nv), (N, nv).
+        """Return the reference at many times, shapes (N, nq), (N, nv) x 2.
 
         Args:
             t: Times [s], shape (N,).
