@@ -1,0 +1,83 @@
+"""``ftc paper``: the main job writes what the README promises."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from finite_time_ctrl import Rollout, metrics
+from finite_time_ctrl.cli import main
+
+KEYS = {
+    "tau0",
+    "peak_abs_tau",
+    "t_peak_abs_tau",
+    "settling_time",
+    "final_abs_e",
+    "final_abs_de",
+    "rms_e",
+    "tau_rms_second_difference",
+}
+
+
+@pytest.fixture(scope="module")
+def paper_out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    assert main(["paper", "--out", str(out)]) == 0
+    return out
+
+
+def test_metrics_json_layout(paper_out):
+    doc = json.loads((paper_out / "metrics.json").read_text())
+    assert list(doc["controllers"]) == ["FIDC", "IDC", "CTSM", "CFPD+"]
+    for entry in doc["controllers"].values():
+        assert len(entry["joints"]) == 2
+        for joint in entry["joints"]:
+            assert set(joint) == KEYS
+            assert list(joint["settling_time"]) == ["1e-2", "1e-3", "1e-4"]
+
+
+def test_rollouts_are_the_papers_setup_and_match_the_metrics(paper_out):
+    doc = json.loads((paper_out / "metrics.json").read_text())
+    for name in ("FIDC", "IDC", "CTSM", "CFPD+"):
+        ro = Rollout.load(paper_out / f"{name}.npz")
+        assert ro.controller_name == {"CFPD+": "CFPDPlus"}.get(name, name)
+        assert len(ro) == 5001 and ro.t[-1] == pytest.approx(5.0)
+        np.testing.assert_array_equal(ro.q[0], [2.0, -1.0])
+        assert doc["controllers"][name]["joints"] == metrics.joint_metrics(ro)
+
+
+def test_ten_figures_are_pngs(paper_out):
+    for k in range(1, 11):
+        data = (paper_out / f"fig{k:02d}.png").read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_table_is_printed(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path), "--no-figures"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[0].split()[:3] == ["controller", "joint", "tau(0)"]
+    for name in ("FIDC", "IDC", "CTSM", "CFPD+"):
+        assert f"\n{name} " in out
+    assert not list(tmp_path.glob("*.png"))
+
+
+def test_python_dash_m_and_bad_usage():
+    ok = subprocess.run(
+        [sys.executable, "-m", "finite_time_ctrl", "--help"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert ok.returncode == 0 and "paper" in ok.stdout
+    bad = subprocess.run(
+        [sys.executable, "-m", "finite_time_ctrl", "nonsense"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert bad.returncode == 2 and "invalid choice" in bad.stderr

@@ -1,0 +1,35 @@
+"""The README's quickstart runs and prints what it says it prints."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def _quickstart():
+    text = README.read_text()
+    section = text.split("## Quickstart", 1)[1]
+    return re.search(r"```python\n(.*?)```", section, re.S).group(1)
+
+
+def test_quickstart_runs_and_its_comments_are_true(tmp_path, monkeypatch):
+    code = _quickstart()
+    monkeypatch.chdir(tmp_path)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README quickstart", "exec"), {})
+    printed = out.getvalue().splitlines()
+    claimed = [
+        line.split("#", 1)[1].strip()
+        for line in code.splitlines()
+        if line.startswith("print(") and "#" in line
+    ]
+    assert len(printed) == len(claimed) == 2
+    # The settling times are claimed to the millisecond (one sample).
+    assert printed[0].startswith("[") and claimed[0].startswith(printed[0])
+    assert printed[1] == claimed[1] == "True"
+    assert (tmp_path / "fidc.npz").is_file()
