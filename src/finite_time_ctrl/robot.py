@@ -74,6 +74,7 @@ class Robot:
         # group operations reduce to + and -, which are much cheaper.
         self.is_euclidean = model.nq == model.nv
         self._has_damping = bool(np.any(self.damping != 0.0))
+        self._crba_upper_only = self._detect_upper_only_crba()
 
     # ------------------------------------------------------------------
     # Sizes and limits
@@ -128,17 +129,31 @@ class Robot:
         """Return the joint-space inertia matrix M(q), shape (nv, nv).
 
         CRBA of Pinocchio < 3 filled only the upper triangle (pinocchio
-        issues #1298, #2027); the lower one is completed if it is empty.
-        Pinocchio's Python bindings return fresh arrays, never views of
-        ``data``, so no result here needs a copy.
+        issues #1298, #2027); when the robot is built, one CRBA call tells
+        whether this Pinocchio does, and only then is the lower triangle
+        completed. Pinocchio's Python bindings return fresh arrays, never
+        views of ``data``, so no result here needs a copy.
 
         Args:
             q: Configuration, shape (nq,).
         """
-        M = pin.crba(self.model, self.data, self._q(q))
-        if self.nv > 1 and not M[1, 0] and M[0, 1]:
+        return self._crba(self._q(q))
+
+    def _crba(self, q):
+        M = pin.crba(self.model, self.data, q)
+        if self._crba_upper_only:
             M = np.triu(M) + np.triu(M, 1).T
         return M
+
+    def _detect_upper_only_crba(self) -> bool:
+        """Whether CRBA leaves the strict lower triangle empty."""
+        if self.nv < 2:
+            return False
+        q = pin.neutral(self.model)
+        M = pin.crba(self.model, self.data, q)
+        lower = M[np.tril_indices(self.nv, -1)]
+        upper = M[np.triu_indices(self.nv, 1)]
+        return not lower.any() and bool(upper.any())
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         r"""Return C(q, v) with :math:`\dot M = C + C^T`, shape (nv, nv).
@@ -205,7 +220,7 @@ class Robot:
             tau = tau - self.damping * v
         if not self.has_mimic:
             return pin.aba(self.model, self.data, q, v, tau)
-        M = pin.crba(self.model, self.data, q)
+        M = self._crba(q)
         h = pin.nonLinearEffects(self.model, self.data, q, v)
         L = np.linalg.cholesky(M)
         return np.linalg.solve(L.T, np.linalg.solve(L, tau - h))
