@@ -8,13 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
+#: What to try when the plant diverges.
+DIVERGENCE_REMEDY = (
+    "reduce dt or raise substeps, lower the gains, or check the model's "
+    "inertias"
+)
+
 #: Status codes of a :class:`Rollout`, with messages that suggest a remedy.
 STATUS_MESSAGES = {
     0: "the rollout reached t_final",
-    1: (
-        "the plant diverged (a non-finite state); reduce dt or raise "
-        "substeps, lower the gains, or check the model's inertias"
-    ),
+    1: f"the plant diverged (a non-finite state); {DIVERGENCE_REMEDY}",
 }
 
 _ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")

@@ -9,7 +9,7 @@ import numpy as np
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
 from .robot import Robot
-from .rollout import STATUS_MESSAGES, Rollout
+from .rollout import DIVERGENCE_REMEDY, Rollout
 from .trajectories.base import Trajectory
 
 
@@ -112,7 +112,7 @@ def simulate(
     if failure is not None:
         rollout.success = False
         rollout.status = 1
-        rollout.message = f"{failure}; {STATUS_MESSAGES[1]}"
+        rollout.message = f"{failure}; {DIVERGENCE_REMEDY}"
         if throw:
             raise SimulationError(rollout.message, rollout)
     return rollout
