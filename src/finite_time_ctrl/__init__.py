@@ -6,7 +6,9 @@ three controllers it is compared with.
 """
 
 from . import metrics, trajectories
-from .controllers import CFPDPlus, Controller, CTSM, FIDC, IDC
+from ._sig import sig
+from .batch import simulate_batch
+from .controllers import CTSM, FIDC, IDC, CFPDPlus, Controller
 from .exceptions import (
     FiniteTimeCtrlError,
     GainError,
@@ -20,8 +22,6 @@ from .loading import load_robot
 from .robot import Robot
 from .rollout import Rollout
 from .simulate import simulate
-from .batch import simulate_batch
-from ._sig import sig
 
 __version__ = "0.1.0"
 

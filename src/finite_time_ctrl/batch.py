@@ -29,7 +29,7 @@ from .controllers import CTSM, FIDC, IDC
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
 from .robot import Robot
-from .rollout import STATUS_MESSAGES, Rollout
+from .rollout import DIVERGENCE_REMEDY, Rollout
 from .simulate import _check_inputs, _divergence_message, _make_rollout
 from .trajectories.base import Reference, Trajectory
 
@@ -183,7 +183,7 @@ def simulate_batch(
         if i in failures:
             ro.success = False
             ro.status = 1
-            ro.message = f"{failures[i]}; {STATUS_MESSAGES[1]}"
+            ro.message = f"{failures[i]}; {DIVERGENCE_REMEDY}"
         rollouts.append(ro)
     if failures and throw:
         first = min(failures)

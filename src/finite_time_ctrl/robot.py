@@ -73,6 +73,7 @@ class Robot:
         # Revolute and prismatic joints only: q lives in R^nq and the Lie
         # group operations reduce to + and -, which are much cheaper.
         self.is_euclidean = model.nq == model.nv
+        self._crba_upper_only = self._detect_upper_only_crba()
         self.damping = damping
 
     @property
@@ -141,17 +142,31 @@ class Robot:
         """Return the joint-space inertia matrix M(q), shape (nv, nv).
 
         CRBA of Pinocchio < 3 filled only the upper triangle (pinocchio
-        issues #1298, #2027); the lower one is completed if it is empty.
-        Pinocchio's Python bindings return fresh arrays, never views of
-        ``data``, so no result here needs a copy.
+        issues #1298, #2027); when the robot is built, one CRBA call tells
+        whether this Pinocchio does, and only then is the lower triangle
+        completed. Pinocchio's Python bindings return fresh arrays, never
+        views of ``data``, so no result here needs a copy.
 
         Args:
             q: Configuration, shape (nq,).
         """
-        M = pin.crba(self.model, self.data, self._q(q))
-        if self.nv > 1 and not M[1, 0] and M[0, 1]:
+        return self._crba(self._q(q))
+
+    def _crba(self, q):
+        M = pin.crba(self.model, self.data, q)
+        if self._crba_upper_only:
             M = np.triu(M) + np.triu(M, 1).T
         return M
+
+    def _detect_upper_only_crba(self) -> bool:
+        """Whether CRBA leaves the strict lower triangle empty."""
+        if self.nv < 2:
+            return False
+        q = pin.neutral(self.model)
+        M = pin.crba(self.model, self.data, q)
+        lower = M[np.tril_indices(self.nv, -1)]
+        upper = M[np.triu_indices(self.nv, 1)]
+        return not lower.any() and bool(upper.any())
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         r"""Return C(q, v) with :math:`\dot M = C + C^T`, shape (nv, nv).
@@ -170,9 +185,7 @@ class Robot:
         Args:
             q: Configuration, shape (nq,).
         """
-        return pin.computeGeneralizedGravity(
-            self.model, self.data, self._q(q)
-        )
+        return pin.computeGeneralizedGravity(self.model, self.data, self._q(q))
 
     def nonlinear_effects(self, q, v) -> np.ndarray:
         """Return C(q, v) v + D v + g(q), shape (nv,), [N m].
@@ -196,9 +209,7 @@ class Robot:
             a: Acceleration, shape (nv,) [rad/s^2].
         """
         v = self._v(v, "v")
-        tau = pin.rnea(
-            self.model, self.data, self._q(q), v, self._v(a, "a")
-        )
+        tau = pin.rnea(self.model, self.data, self._q(q), v, self._v(a, "a"))
         if self._has_damping:
             tau = tau + self.damping * v
         return tau
@@ -214,9 +225,7 @@ class Robot:
             v: Velocity, shape (nv,) [rad/s].
             tau: Joint torque, shape (nv,) [N m].
         """
-        return self._forward(
-            self._q(q), self._v(v, "v"), self._v(tau, "tau")
-        )
+        return self._forward(self._q(q), self._v(v, "v"), self._v(tau, "tau"))
 
     def _forward(self, q, v, tau):
         """Forward dynamics without input checks (the integrator's path)."""
@@ -226,15 +235,20 @@ class Robot:
         """Return the cheapest unchecked ``fd(q, v, tau) -> a`` for the model.
 
         A bare ``pin.aba`` (world convention) bound to the model and data
-        when there is no
-        damping and no mimic joint, so that the integrator pays for the
-        Pinocchio call and nothing else; ``tau - D v`` first with damping;
+        when there is no damping and no mimic joint, so that the integrator
+        pays for the Pinocchio call and nothing else; ``tau - D v`` first with damping;
         for mimic models (``aba`` refuses them), CRBA and the nonlinear
         effects followed by :func:`_solve_spd`. Rebuild it (this is done in
         ``__init__``) if ``damping`` or the model change.
         """
         model, data = self.model, self.data
-        aba, crba, nle = pin.aba, pin.crba, pin.nonLinearEffects
+        aba, nle = pin.aba, pin.nonLinearEffects
+        # CRBA completed to a full matrix where this Pinocchio fills only
+        # the upper triangle (the Cholesky factorisation reads the lower).
+        if self._crba_upper_only:
+            crba = lambda model, data, q: self._crba(q)  # noqa: E731
+        else:
+            crba = pin.crba
         D = self._damping
         # The world-frame ABA: the one pin.abaInParallel runs, so that a
         # batched rollout repeats a single one bit for bit. (pin.aba's

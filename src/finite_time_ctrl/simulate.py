@@ -10,7 +10,7 @@ import pinocchio as pin
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
 from .robot import Robot
-from .rollout import STATUS_MESSAGES, Rollout
+from .rollout import DIVERGENCE_REMEDY, Rollout
 from .trajectories.base import Trajectory
 
 
@@ -79,11 +79,30 @@ def simulate(
     # NumPy's overflow warnings on the way there would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
         n_done, failure = _loop(
-            plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps,
-            substeps, dt,
+            plant,
+            torque,
+            step,
+            fd,
+            q,
+            v,
+            ref,
+            Q,
+            V,
+            TAU,
+            n_steps,
+            substeps,
+            dt,
         )
     rollout = _make_rollout(
-        plant, controller, trajectory, t, ref, Q, V, TAU, n_done,
+        plant,
+        controller,
+        trajectory,
+        t,
+        ref,
+        Q,
+        V,
+        TAU,
+        n_done,
         settings={
             "dt": float(dt),
             "substeps": int(substeps),
@@ -95,14 +114,28 @@ def simulate(
     if failure is not None:
         rollout.success = False
         rollout.status = 1
-        rollout.message = f"{failure}; {STATUS_MESSAGES[1]}"
+        rollout.message = f"{failure}; {DIVERGENCE_REMEDY}"
         if throw:
             raise SimulationError(rollout.message, rollout)
     return rollout
 
 
-def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
-          dt, torque_limit=None):
+def _loop(
+    plant,
+    torque,
+    step,
+    fd,
+    q,
+    v,
+    ref,
+    Q,
+    V,
+    TAU,
+    n_steps,
+    substeps,
+    dt,
+    torque_limit=None,
+):
     """Run the sampled-data loop; return (samples done, failure or None).
 
     ``torque_limit``: None, or the per-joint bound (nv,) the held torque is
@@ -231,19 +264,22 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
 
 
 def _divergence_message(plant, q, v, t):
+    """Name the joint of a non-finite (or overflowing, > 1e150) state."""
     names = plant.joint_names
-    bad_v = np.flatnonzero(~np.isfinite(v))
-    if bad_v.size:
-        i = int(bad_v[0])
+    with np.errstate(invalid="ignore"):
+        bad_v = ~np.isfinite(v) | (np.abs(v) > 1e150)
+        bad_q = ~np.isfinite(q) | (np.abs(q) > 1e150)
+    if bad_v.any():
+        i = int(np.argmax(bad_v))
         name = names[i] if i < len(names) else f"#{i}"
         return (
             f"the plant diverged at t={t:.6g} s: the velocity of joint "
-            f"{name!r} (index {i}) is {v[i]!r}"
+            f"{name!r} (index {i}) is {float(v[i])!r}"
         )
-    i = int(np.flatnonzero(~np.isfinite(q))[0])
+    i = int(np.argmax(bad_q))
     return (
         f"the plant diverged at t={t:.6g} s: configuration entry {i} is "
-        f"{q[i]!r}"
+        f"{float(q[i])!r}"
     )
 
 
@@ -265,6 +301,14 @@ def _make_rollout(
         joint_names=plant.joint_names,
     )
     return Rollout(
-        t=t, q=Q, v=V, tau=TAU, q_d=q_d, v_d=v_d, a_d=a_d, e=e,
-        de=V - v_d, settings=settings,
+        t=t,
+        q=Q,
+        v=V,
+        tau=TAU,
+        q_d=q_d,
+        v_d=v_d,
+        a_d=a_d,
+        e=e,
+        de=V - v_d,
+        settings=settings,
     )
