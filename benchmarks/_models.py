@@ -54,8 +54,13 @@ def load(name: str) -> Case:
     """Return the benchmark case ``name`` (one of :data:`NAMES`)."""
     if name == "paper_2dof":
         robot = ftc.load_robot("paper_2dof")
-        return Case(name, robot, PaperTrajectory(), np.array([2.0, -1.0]),
-                    robot.urdf_path)
+        return Case(
+            name,
+            robot,
+            PaperTrajectory(),
+            np.array([2.0, -1.0]),
+            robot.urdf_path,
+        )
     if name not in _URDF:
         raise KeyError(f"unknown benchmark robot {name!r}; known: {NAMES}")
     path = robots_dir() / _URDF[name]
@@ -71,8 +76,9 @@ def load(name: str) -> Case:
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     finite = np.isfinite(lo) & np.isfinite(hi) & (hi - lo < 1e3)
     offset = np.where(finite, 0.5 * (lo + hi), pin.neutral(model))
-    traj = _OffsetTrajectory(offset, np.linspace(0.6, 0.3, n),
-                             np.linspace(2.0, 3.0, n))
+    traj = _OffsetTrajectory(
+        offset, np.linspace(0.6, 0.3, n), np.linspace(2.0, 3.0, n)
+    )
     q0 = offset + np.linspace(0.3, -0.3, n)
     return Case(name, robot, traj, q0, path)
 
@@ -97,7 +103,6 @@ def paper_gains(robot: ftc.Robot) -> dict:
     return {
         "FIDC": ftc.FIDC(robot, Kp=kp, Kd=kd, a1=0.5),
         "IDC": ftc.IDC(robot, Kp=kp, Kd=kd),
-        "CTSM": ftc.CTSM(robot, beta=0.5, gamma=1.5, k1=25.0, k2=20.0,
-                         r=0.2),
+        "CTSM": ftc.CTSM(robot, beta=0.5, gamma=1.5, k1=25.0, k2=20.0, r=0.2),
         "CFPD+": ftc.CFPDPlus(robot, Kp=kp, Kd=kd, a1=0.5),
     }

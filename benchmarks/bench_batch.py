@@ -8,10 +8,10 @@ short on a shared machine; the cost per step does not depend on it.
 
 from __future__ import annotations
 
+import _models
 import numpy as np
 
 import finite_time_ctrl as ftc
-import _models
 
 T_FINAL = 1.0  # [s]
 DT = 1e-3  # [s]
@@ -39,8 +39,15 @@ class Batch:
 
     def time_simulate_batch(self, n_members, n_threads):
         c = self.case
-        ftc.simulate_batch(c.robot, self.ctrl, c.trajectory, self.q0,
-                           t_final=T_FINAL, dt=DT, n_threads=n_threads)
+        ftc.simulate_batch(
+            c.robot,
+            self.ctrl,
+            c.trajectory,
+            self.q0,
+            t_final=T_FINAL,
+            dt=DT,
+            n_threads=n_threads,
+        )
 
 
 class Sequential:
@@ -58,5 +65,6 @@ class Sequential:
     def time_simulate_loop(self, n_members):
         c = self.case
         for q0 in self.q0:
-            ftc.simulate(c.robot, self.ctrl, c.trajectory, q0,
-                         t_final=T_FINAL, dt=DT)
+            ftc.simulate(
+                c.robot, self.ctrl, c.trajectory, q0, t_final=T_FINAL, dt=DT
+            )

@@ -6,10 +6,9 @@ the cases. ``run.py`` times them (asv itself is not needed).
 
 from __future__ import annotations
 
+import _models
 import numpy as np
 import pinocchio as pin
-
-import _models
 
 LAWS = ("FIDC", "IDC", "CTSM", "CFPD+")
 
@@ -24,8 +23,7 @@ class ControllerStep:
         case = _models.load(robot)
         self.ctrl = _models.paper_gains(case.robot)[law]
         ref = case.trajectory(1.234)
-        self.args = (case.q0, np.full(case.robot.nv, 0.3), ref.q, ref.v,
-                     ref.a)
+        self.args = (case.q0, np.full(case.robot.nv, 0.3), ref.q, ref.v, ref.a)
 
     def time_compute_torque(self, robot, law):
         """The unchecked hot path (what simulate calls)."""
@@ -45,8 +43,13 @@ class BareRnea:
     def setup(self, robot):
         case = _models.load(robot)
         m = case.robot.model
-        self.args = (m, m.createData(), case.q0, np.full(m.nv, 0.3),
-                     np.full(m.nv, 0.1))
+        self.args = (
+            m,
+            m.createData(),
+            case.q0,
+            np.full(m.nv, 0.3),
+            np.full(m.nv, 0.1),
+        )
 
     def time_rnea(self, robot):
         pin.rnea(*self.args)

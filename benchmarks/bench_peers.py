@@ -16,9 +16,8 @@ from __future__ import annotations
 import math
 import re
 
-import numpy as np
-
 import _models
+import numpy as np
 
 T_FINAL = 5.0  # [s]
 DT = 1e-3  # [s]
@@ -131,8 +130,11 @@ def closed_form_rollout():
         m11 = p1 + 2.0 * p2 * c2
         m12 = p3 + p2 * c2
         m22 = p4
-        b1 = (t1 - (-p2 * s2 * v2 * v1 - p2 * s2 * (v1 + v2) * v2)
-              - (p5 * sin(q1) + p6 * sin(q1 + q2)))
+        b1 = (
+            t1
+            - (-p2 * s2 * v2 * v1 - p2 * s2 * (v1 + v2) * v2)
+            - (p5 * sin(q1) + p6 * sin(q1 + q2))
+        )
         b2 = t2 - p2 * s2 * v1 * v1 - p6 * sin(q1 + q2)
         det = m11 * m22 - m12 * m12
         return (m22 * b1 - m12 * b2) / det, (m11 * b2 - m12 * b1) / det
@@ -142,16 +144,31 @@ def closed_form_rollout():
     for k in range(N_STEPS + 1):
         (qd1, qd2), (vd1, vd2), (ad1, ad2) = rq[k], rv[k], ra[k]
         e1, e2, de1, de2 = q1 - qd1, q2 - qd2, v1 - vd1, v2 - vd2
-        u1 = ad1 - copysign(kp1 * abs(e1) ** a1, e1) - copysign(
-            kd1 * abs(de1) ** a2, de1)
-        u2 = ad2 - copysign(kp2 * abs(e2) ** a1, e2) - copysign(
-            kd2 * abs(de2) ** a2, de2)
+        u1 = (
+            ad1
+            - copysign(kp1 * abs(e1) ** a1, e1)
+            - copysign(kd1 * abs(de1) ** a2, de1)
+        )
+        u2 = (
+            ad2
+            - copysign(kp2 * abs(e2) ** a1, e2)
+            - copysign(kd2 * abs(de2) ** a2, de2)
+        )
         c2, s2 = cos(q2), sin(q2)
-        t1 = ((p1 + 2 * p2 * c2) * u1 + (p3 + p2 * c2) * u2
-              - p2 * s2 * v2 * v1 - p2 * s2 * (v1 + v2) * v2
-              + p5 * sin(q1) + p6 * sin(q1 + q2))
-        t2 = ((p3 + p2 * c2) * u1 + p4 * u2 + p2 * s2 * v1 * v1
-              + p6 * sin(q1 + q2))
+        t1 = (
+            (p1 + 2 * p2 * c2) * u1
+            + (p3 + p2 * c2) * u2
+            - p2 * s2 * v2 * v1
+            - p2 * s2 * (v1 + v2) * v2
+            + p5 * sin(q1)
+            + p6 * sin(q1 + q2)
+        )
+        t2 = (
+            (p3 + p2 * c2) * u1
+            + p4 * u2
+            + p2 * s2 * v1 * v1
+            + p6 * sin(q1 + q2)
+        )
         out.append((q1, q2))
         if k == N_STEPS:
             break
@@ -162,10 +179,14 @@ def closed_form_rollout():
         k3a, k3b = accel(q1 + hh * w1, q2 + hh * w2, x1, x2, t1, t2)
         y1, y2 = v1 + h * k3a, v2 + h * k3b
         k4a, k4b = accel(q1 + h * x1, q2 + h * x2, y1, y2, t1, t2)
-        q1, q2 = (q1 + h6 * (v1 + 2 * (w1 + x1) + y1),
-                  q2 + h6 * (v2 + 2 * (w2 + x2) + y2))
-        v1, v2 = (v1 + h6 * (k1a + 2 * (k2a + k3a) + k4a),
-                  v2 + h6 * (k1b + 2 * (k2b + k3b) + k4b))
+        q1, q2 = (
+            q1 + h6 * (v1 + 2 * (w1 + x1) + y1),
+            q2 + h6 * (v2 + 2 * (w2 + x2) + y2),
+        )
+        v1, v2 = (
+            v1 + h6 * (k1a + 2 * (k2a + k3a) + k4a),
+            v2 + h6 * (k1b + 2 * (k2b + k3b) + k4b),
+        )
     return np.array(out)
 
 

@@ -10,11 +10,11 @@ around Pinocchio can beat.
 
 from __future__ import annotations
 
+import _models
 import numpy as np
 import pinocchio as pin
 
 import finite_time_ctrl as ftc
-import _models
 
 T_FINAL = 5.0  # [s]
 DT = 1e-3  # [s]
@@ -35,8 +35,9 @@ class Rollout:
 
     def time_simulate(self, robot):
         c = self.case
-        ftc.simulate(c.robot, self.ctrl, c.trajectory, c.q0,
-                     t_final=T_FINAL, dt=DT)
+        ftc.simulate(
+            c.robot, self.ctrl, c.trajectory, c.q0, t_final=T_FINAL, dt=DT
+        )
 
 
 class PinocchioFloor:

@@ -18,12 +18,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from line_profiler import LineProfiler  # noqa: E402
-
-import finite_time_ctrl as ftc  # noqa: E402
 import importlib  # noqa: E402
 
 import _models  # noqa: E402
+from line_profiler import LineProfiler  # noqa: E402
+
+import finite_time_ctrl as ftc  # noqa: E402
 
 
 def main(argv=None):
@@ -54,8 +54,14 @@ def main(argv=None):
     for f in targets:
         prof.add_function(f)
     prof.enable_by_count()
-    ftc.simulate(case.robot, ctrl, case.trajectory, case.q0,
-                 t_final=args.seconds, dt=1e-3)
+    ftc.simulate(
+        case.robot,
+        ctrl,
+        case.trajectory,
+        case.q0,
+        t_final=args.seconds,
+        dt=1e-3,
+    )
     prof.disable_by_count()
     prof.print_stats(output_unit=1e-6, stripzeros=True)
 

@@ -65,8 +65,11 @@ def _versions() -> dict:
         out["mujoco"] = None
     try:
         out["git_commit"] = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=HERE,
-            capture_output=True, text=True, check=True,
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=HERE,
+            capture_output=True,
+            text=True,
+            check=True,
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         out["git_commit"] = None
@@ -96,8 +99,9 @@ def run(repeat: int, min_time: float, only=None) -> list[dict]:
     for mod_name in MODULES:
         mod = importlib.import_module(mod_name)
         if mod_name == "bench_peers" and not mod.mujoco_available():
-            print("mujoco is not installed: its peer is skipped",
-                  file=sys.stderr)
+            print(
+                "mujoco is not installed: its peer is skipped", file=sys.stderr
+            )
         for cls_name in dir(mod):
             cls = getattr(mod, cls_name)
             if not (isinstance(cls, type) and hasattr(cls, "params")):
@@ -153,12 +157,24 @@ def ratios(records) -> dict:
         rnea = _find(records, "BareRnea.time_rnea", robot=robot)
         row = {"rnea_us": rnea * 1e6}
         for law in ("FIDC", "IDC", "CTSM", "CFPD+"):
-            t = _find(records, "ControllerStep.time_compute_torque",
-                      robot=robot, law=law)
-            tc = _find(records, "ControllerStep.time_torque_checked",
-                       robot=robot, law=law)
-            row[law] = {"us": t * 1e6, "x_rnea": t / rnea,
-                        "checked_us": tc * 1e6, "checked_x_rnea": tc / rnea}
+            t = _find(
+                records,
+                "ControllerStep.time_compute_torque",
+                robot=robot,
+                law=law,
+            )
+            tc = _find(
+                records,
+                "ControllerStep.time_torque_checked",
+                robot=robot,
+                law=law,
+            )
+            row[law] = {
+                "us": t * 1e6,
+                "x_rnea": t / rnea,
+                "checked_us": tc * 1e6,
+                "checked_x_rnea": tc / rnea,
+            }
         out["controller"][robot] = row
     for robot in _models.NAMES:
         sim = _find(records, "Rollout.time_simulate", robot=robot)
@@ -175,8 +191,12 @@ def ratios(records) -> dict:
     out["batch"]["sequential_robot_steps_per_s"] = 1.0 / seq
     for n_threads in bench_batch.Batch.params[1]:
         for n in bench_batch.Batch.params[0]:
-            t = _find(records, "Batch.time_simulate_batch", n_members=n,
-                      n_threads=n_threads)
+            t = _find(
+                records,
+                "Batch.time_simulate_batch",
+                n_members=n,
+                n_threads=n_threads,
+            )
             out["batch"][f"N={n}, threads={n_threads}"] = {
                 "robot_steps_per_s": 1.0 / t,
                 "us_per_robot_step": t * 1e6,
@@ -311,31 +331,46 @@ def markdown(env, r) -> str:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
-    parser.add_argument("--min-time", type=float, default=0.2,
-                        help="seconds per repeat, at least one call")
-    parser.add_argument("--quick", action="store_true",
-                        help="3 repeats of 0.05 s (a smoke test)")
+    parser.add_argument(
+        "--min-time",
+        type=float,
+        default=0.2,
+        help="seconds per repeat, at least one call",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="3 repeats of 0.05 s (a smoke test)",
+    )
     parser.add_argument("--out", type=Path, default=HERE / "results")
-    parser.add_argument("--only", nargs="*",
-                        help="run only cases whose name contains one of these"
-                        " (no report is written)")
+    parser.add_argument(
+        "--only",
+        nargs="*",
+        help="run only cases whose name contains one of these"
+        " (no report is written)",
+    )
     args = parser.parse_args(argv)
     if args.quick:
         args.repeat, args.min_time = 3, 0.05
     env = {
         "date": _dt.datetime.now(_dt.timezone.utc).strftime(
-            "%Y-%m-%d %H:%M UTC"),
+            "%Y-%m-%d %H:%M UTC"
+        ),
         "cpu": _cpu(),
         "cores": len(os.sched_getaffinity(0))
-        if hasattr(os, "sched_getaffinity") else os.cpu_count(),
+        if hasattr(os, "sched_getaffinity")
+        else os.cpu_count(),
         "versions": _versions(),
         "load_before": [round(x, 2) for x in os.getloadavg()],
         "repeats": args.repeat,
         "min_time": args.min_time,
         "command": "python benchmarks/run.py"
         + (" --quick" if args.quick else "")
-        + ("" if args.repeat == 7 or args.quick else f" --repeat "
-           f"{args.repeat}"),
+        + (
+            ""
+            if args.repeat == 7 or args.quick
+            else f" --repeat " f"{args.repeat}"
+        ),
     }
     records = run(args.repeat, args.min_time, args.only)
     if args.only:
@@ -344,8 +379,11 @@ def main(argv=None):
     r = ratios(records)
     args.out.mkdir(parents=True, exist_ok=True)
     stem = env["date"][:10]
-    (args.out / f"{stem}.json").write_text(json.dumps(
-        {"environment": env, "ratios": r, "records": records}, indent=1))
+    (args.out / f"{stem}.json").write_text(
+        json.dumps(
+            {"environment": env, "ratios": r, "records": records}, indent=1
+        )
+    )
     (args.out / f"{stem}.md").write_text(markdown(env, r))
     print(f"wrote {args.out / stem}.md and .json", file=sys.stderr)
 

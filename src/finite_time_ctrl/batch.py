@@ -158,14 +158,28 @@ def simulate_batch(
     step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
     with np.errstate(over="ignore", invalid="ignore"):
         n_done, failures = _lockstep_loop(
-            plant, torque, step, fd, Q0.copy(), V0.copy(),
-            (ref_q, ref_v, ref_a), QS, VS, TAUS, n_steps, substeps, dt,
+            plant,
+            torque,
+            step,
+            fd,
+            Q0.copy(),
+            V0.copy(),
+            (ref_q, ref_v, ref_a),
+            QS,
+            VS,
+            TAUS,
+            n_steps,
+            substeps,
+            dt,
         )
 
     rollouts = []
     for i in range(n):
         ro = _make_rollout(
-            plant, controllers[i], trajectories[i], t,
+            plant,
+            controllers[i],
+            trajectories[i],
+            t,
             Reference(ref_q[:, i], ref_v[:, i], ref_a[:, i]),
             np.ascontiguousarray(QS[:, i]),
             np.ascontiguousarray(VS[:, i]),
@@ -389,7 +403,7 @@ def _batched_forward(plant, n, n_threads):
 
 
 def _rk4_euclidean(plant, fd, q, v, tau, h):
-    """simulate's ``_rk4_euclidean`` on (N, n) arrays, op for op."""
+    """Simulate's ``_rk4_euclidean`` on (N, n) arrays, op for op."""
     hh = 0.5 * h
     a1, b1 = fd(q, v, tau)
     v2 = v + hh * a1
@@ -405,7 +419,7 @@ def _rk4_euclidean(plant, fd, q, v, tau, h):
 
 
 def _rk4_lie_group(plant, fd, q, v, tau, h):
-    """simulate's ``_rk4_lie_group`` on (N, ·) arrays, op for op."""
+    """Simulate's ``_rk4_lie_group`` on (N, ·) arrays, op for op."""
     model, integrate = plant.model, pin.integrate
 
     def step(Q, DV):
@@ -425,8 +439,22 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
 
 
 # ----------------------------------------------------------------------
-def _lockstep_loop(plant, torque, step, fd, Q, V, ref, QS, VS, TAUS,
-                   n_steps, substeps, dt, torque_limit=None):
+def _lockstep_loop(
+    plant,
+    torque,
+    step,
+    fd,
+    Q,
+    V,
+    ref,
+    QS,
+    VS,
+    TAUS,
+    n_steps,
+    substeps,
+    dt,
+    torque_limit=None,
+):
     """Run the batch; return (samples done per member, {member: failure}).
 
     The structure of simulate's ``_loop``, on (N, ·) arrays. A failed

@@ -236,10 +236,10 @@ class Robot:
 
         A bare ``pin.aba`` (world convention) bound to the model and data
         when there is no damping and no mimic joint, so that the integrator
-        pays for the Pinocchio call and nothing else; ``tau - D v`` first with damping;
-        for mimic models (``aba`` refuses them), CRBA and the nonlinear
-        effects followed by :func:`_solve_spd`. Rebuild it (this is done in
-        ``__init__``) if ``damping`` or the model change.
+        pays for the Pinocchio call and nothing else; ``tau - D v`` first
+        with damping; for mimic models (``aba`` refuses them), CRBA and the
+        nonlinear effects followed by :func:`_solve_spd`. Assigning
+        ``damping`` rebuilds it.
         """
         model, data = self.model, self.data
         aba, nle = pin.aba, pin.nonLinearEffects
@@ -339,8 +339,9 @@ def _solve_spd(M, b):
         if not (m00 > 0.0 and det > 0.0):
             raise np.linalg.LinAlgError("Matrix is not positive definite")
         b0, b1 = b.tolist()
-        return np.array(((m11 * b0 - m01 * b1) / det,
-                         (m00 * b1 - m10 * b0) / det))
+        return np.array(
+            ((m11 * b0 - m01 * b1) / det, (m00 * b1 - m10 * b0) / det)
+        )
     if n == 1:
         if not M[0, 0] > 0.0:
             raise np.linalg.LinAlgError("Matrix is not positive definite")

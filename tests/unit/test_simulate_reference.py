@@ -119,12 +119,14 @@ def _reference_rollout(plant, ctrl, traj, q0, t_final, dt, substeps):
 def _controllers(robot):
     n = robot.nv
     return [
-        ftc.FIDC(robot, Kp=np.linspace(50, 40, n), Kd=np.linspace(25, 20, n),
-                 a1=0.5),
+        ftc.FIDC(
+            robot, Kp=np.linspace(50, 40, n), Kd=np.linspace(25, 20, n), a1=0.5
+        ),
         ftc.IDC(robot, Kp=np.linspace(50, 40, n), Kd=np.linspace(25, 20, n)),
         ftc.CTSM(robot, beta=0.5, gamma=1.5, k1=25.0, k2=20.0, r=0.2),
-        ftc.CFPDPlus(robot, Kp=np.linspace(50, 40, n),
-                     Kd=np.linspace(25, 20, n), a1=0.5),
+        ftc.CFPDPlus(
+            robot, Kp=np.linspace(50, 40, n), Kd=np.linspace(25, 20, n), a1=0.5
+        ),
     ]
 
 
@@ -171,10 +173,13 @@ CASES = {
     ),
     # A 6-DOF revolute arm with viscous damping: ABA plus D v.
     "sample_6dof_damped": lambda: (
-        ftc.Robot(pin.buildSampleModelManipulator(),
-                  damping=np.linspace(0.5, 0.1, 6)),
-        PaperTrajectory(amplitude=np.linspace(1.0, 0.5, 6),
-                        frequency=np.linspace(1.0, 2.5, 6)),
+        ftc.Robot(
+            pin.buildSampleModelManipulator(), damping=np.linspace(0.5, 0.1, 6)
+        ),
+        PaperTrajectory(
+            amplitude=np.linspace(1.0, 0.5, 6),
+            frequency=np.linspace(1.0, 2.5, 6),
+        ),
         np.linspace(0.4, -0.3, 6),
     ),
     # Continuous joints: nq != nv, configurations on the Lie group.
@@ -182,24 +187,35 @@ CASES = {
         ftc.Robot(_continuous_arm()),
         _AngleTrajectory(3),
         # Every error starts away from 0 (see the module docstring).
-        np.array([np.cos(0.5), np.sin(0.5), np.cos(0.3), np.sin(0.3),
-                  np.cos(-0.4), np.sin(-0.4)]),
+        np.array(
+            [
+                np.cos(0.5),
+                np.sin(0.5),
+                np.cos(0.3),
+                np.sin(0.3),
+                np.cos(-0.4),
+                np.sin(-0.4),
+            ]
+        ),
     ),
 }
 
 
 @pytest.mark.parametrize("case", list(CASES))
-@pytest.mark.parametrize("index", range(4), ids=["FIDC", "IDC", "CTSM",
-                                                 "CFPD+"])
+@pytest.mark.parametrize(
+    "index", range(4), ids=["FIDC", "IDC", "CTSM", "CFPD+"]
+)
 @pytest.mark.parametrize("substeps", [1, 2])
 def test_simulate_matches_the_textbook_loop(case, index, substeps):
     robot, traj, q0 = CASES[case]()
     # The controller gets its own Robot, as a user would build it.
     ctrl = _controllers(ftc.Robot(robot.model, damping=robot.damping))[index]
-    ro = ftc.simulate(robot, ctrl, traj, q0, t_final=T_FINAL, dt=DT,
-                      substeps=substeps)
-    Q, V, TAU = _reference_rollout(robot, ctrl, traj, q0, T_FINAL, DT,
-                                   substeps)
+    ro = ftc.simulate(
+        robot, ctrl, traj, q0, t_final=T_FINAL, dt=DT, substeps=substeps
+    )
+    Q, V, TAU = _reference_rollout(
+        robot, ctrl, traj, q0, T_FINAL, DT, substeps
+    )
     assert ro.q.shape == Q.shape
     np.testing.assert_allclose(ro.q, Q, rtol=0, atol=1e-12)
     np.testing.assert_allclose(ro.v, V, rtol=0, atol=1e-12)

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import pinocchio as pin
-from numpy import copysign
-from numpy import fabs
+from numpy import copysign, fabs
 
 from .._sig import sig
 from ._gains import diagonal_gain, exponent_in

@@ -6,8 +6,7 @@ import warnings
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign
-from numpy import fabs
+from numpy import copysign, fabs
 
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
