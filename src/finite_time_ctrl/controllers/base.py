@@ -59,12 +59,8 @@ class Controller(abc.ABC):
         self._model = robot.model
         self._data = robot.data
         # Read once by the hot path of compute_torque: plain subtraction
-        # for e where nq == nv, and whether D v needs adding.
+        # for e where nq == nv.
         self._euclidean = robot.is_euclidean
-
-    @property
-    def _damped(self) -> bool:
-        return self.robot._has_damping
 
     def torque(self, q, v, q_d, v_d, a_d) -> np.ndarray:
         """Return the joint torque, shape (nv,), [N m].

@@ -68,7 +68,7 @@ class CFPDPlus(Controller):
         tau -= copysign(self.Kp * fabs(e) ** self.a1, e) + copysign(
             self.Kd * fabs(de) ** self.a2, de
         )
-        if self._damped:
+        if self.robot._has_damping:
             tau += self.robot.damping * v_d
         return tau
 

@@ -81,7 +81,7 @@ class CTSM(Controller):
             + copysign(self.k2 * fabs(s) ** self.r, s)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self._damped:
+        if self.robot._has_damping:
             tau += self.robot.damping * v
         return tau
 

@@ -92,7 +92,7 @@ class FIDC(Controller):
             - copysign(self.Kd * fabs(de) ** self.a2, de)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self._damped:
+        if self.robot._has_damping:
             tau += self.robot.damping * v
         return tau
 

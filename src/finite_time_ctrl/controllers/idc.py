@@ -49,7 +49,7 @@ class IDC(Controller):
             e = pin.difference(self._model, q_d, q)
         a_cmd = a_d - self.Kp * e - self.Kd * (v - v_d)
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self._damped:
+        if self.robot._has_damping:
             tau += self.robot.damping * v
         return tau
 
