@@ -26,13 +26,10 @@ import statistics
 import subprocess
 import sys
 import time
-from itertools import product
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-
-MODULES = ("bench_controller", "bench_rollout", "bench_batch", "bench_peers")
 
 
 def _cpu() -> str:
@@ -76,147 +73,217 @@ def _versions() -> dict:
     return out
 
 
-def _time_case(obj, method, params, repeat, min_time):
-    """Return the per-call times [s] of ``repeat`` repeats."""
+def _calls(obj, method, params, min_time):
+    """Return a zero-argument timer of ``obj.method`` and its call count."""
     fn = getattr(obj, method)
     fn(*params)  # warm-up (imports, caches, first-call costs)
     t0 = time.perf_counter()
     fn(*params)
     once = time.perf_counter() - t0
     number = max(1, int(min_time / max(once, 1e-9)))
-    times = []
-    for _ in range(repeat):
+
+    def timed():
         t0 = time.perf_counter()
         for _ in range(number):
             fn(*params)
-        times.append((time.perf_counter() - t0) / number)
-    return times
+        return (time.perf_counter() - t0) / number
+
+    return timed
+
+
+def _case(mod_name, cls_name, params, method):
+    mod = importlib.import_module(mod_name)
+    obj = getattr(mod, cls_name)()
+    obj.setup(*params)
+    return obj, method, params
+
+
+def groups():
+    """The timed groups: each a yardstick first, then what is compared.
+
+    The cases of a group are timed round-robin, one repeat each in turn,
+    so that a yardstick and the cases measured against it see the same
+    machine load; a ratio is computed per repeat, and its median kept.
+    """
+    import _models
+    import bench_batch
+    import bench_peers
+
+    out = []
+    for robot in _models.NAMES:
+        cases = [("bench_controller", "BareRnea", (robot,), "time_rnea")]
+        for law in ("FIDC", "IDC", "CTSM", "CFPD+"):
+            cases.append(
+                (
+                    "bench_controller",
+                    "ControllerStep",
+                    (robot, law),
+                    "time_compute_torque",
+                )
+            )
+        cases.append(
+            (
+                "bench_controller",
+                "ControllerStep",
+                (robot, "FIDC"),
+                "time_torque_checked",
+            )
+        )
+        out.append((f"controller/{robot}", cases))
+    for robot in _models.NAMES:
+        cases = [
+            ("bench_rollout", "PinocchioFloor", (robot,), "time_floor"),
+            ("bench_rollout", "Rollout", (robot,), "time_simulate"),
+        ]
+        if robot == "panda" and bench_peers.mujoco_available():
+            cases.append(
+                ("bench_peers", "MujocoPanda", (robot,), "time_mujoco")
+            )
+        if robot == "paper_2dof":
+            cases.append(
+                ("bench_peers", "ClosedForm2Dof", (robot,), "time_closed_form")
+            )
+        out.append((f"rollout/{robot}", cases))
+    cases = [
+        (
+            "bench_batch",
+            "Sequential",
+            (bench_batch.N_SEQUENTIAL,),
+            "time_simulate_loop",
+        )
+    ]
+    for n_threads in bench_batch.Batch.params[1]:
+        for n in bench_batch.Batch.params[0]:
+            cases.append(
+                ("bench_batch", "Batch", (n, n_threads), "time_simulate_batch")
+            )
+    out.append(("batch/panda", cases))
+    return out
 
 
 def run(repeat: int, min_time: float, only=None) -> list[dict]:
-    """Time every case of every module; return one record per case."""
+    """Time every group; return one record per case."""
+    import bench_peers
+
+    if not bench_peers.mujoco_available():
+        print("mujoco is not installed: its peer is skipped", file=sys.stderr)
     records = []
-    for mod_name in MODULES:
-        mod = importlib.import_module(mod_name)
-        if mod_name == "bench_peers" and not mod.mujoco_available():
+    for label, cases in groups():
+        if only and not any(o in label for o in only):
+            continue
+        timers, pers = [], []
+        for case in cases:
+            obj, method, params = _case(*case)
+            timers.append(_calls(obj, method, params, min_time))
+            pers.append(getattr(obj, "per", 1))
+        times = [[] for _ in cases]
+        for _ in range(repeat):
+            for i, timer in enumerate(timers):
+                times[i].append(timer() / pers[i])
+        for i, (mod_name, cls_name, params, method) in enumerate(cases):
+            cls = getattr(importlib.import_module(mod_name), cls_name)
+            ratios_ = [a / b for a, b in zip(times[i], times[0])]
+            rec = {
+                "group": label,
+                "benchmark": f"{mod_name}.{cls_name}.{method}",
+                "params": dict(zip(cls.param_names, params)),
+                "per": pers[i],
+                "repeats": repeat,
+                "median_per_unit_s": statistics.median(times[i]),
+                "min_per_unit_s": min(times[i]),
+                "max_per_unit_s": max(times[i]),
+                "median_ratio_to_yardstick": statistics.median(ratios_),
+                "yardstick": cases[0][1] + "." + cases[0][3],
+            }
+            records.append(rec)
             print(
-                "mujoco is not installed: its peer is skipped", file=sys.stderr
+                f"{label:<22} {cls_name + '.' + method:<40} "
+                f"{str(params):<24} "
+                f"{rec['median_per_unit_s'] * 1e6:10.3f} us  "
+                f"x{rec['median_ratio_to_yardstick']:.2f}",
+                file=sys.stderr,
             )
-        for cls_name in dir(mod):
-            cls = getattr(mod, cls_name)
-            if not (isinstance(cls, type) and hasattr(cls, "params")):
-                continue
-            if cls.__module__ != mod.__name__:
-                continue
-            if cls_name == "MujocoPanda" and not mod.mujoco_available():
-                continue
-            methods = [m for m in dir(cls) if m.startswith("time_")]
-            for params in product(*cls.params):
-                if only and not any(o in f"{cls_name}{params}" for o in only):
-                    continue
-                obj = cls()
-                obj.setup(*params)
-                for method in methods:
-                    times = _time_case(obj, method, params, repeat, min_time)
-                    per = getattr(obj, "per", 1)
-                    rec = {
-                        "benchmark": f"{mod_name}.{cls_name}.{method}",
-                        "params": dict(zip(cls.param_names, params)),
-                        "median_s": statistics.median(times),
-                        "min_s": min(times),
-                        "max_s": max(times),
-                        "repeats": len(times),
-                        "per": per,
-                        "median_per_unit_s": statistics.median(times) / per,
-                    }
-                    records.append(rec)
-                    print(
-                        f"{rec['benchmark']:<55} {str(params):<28} "
-                        f"{rec['median_per_unit_s'] * 1e6:10.3f} us",
-                        file=sys.stderr,
-                    )
     return records
 
 
-def _find(records, benchmark, **params):
+def _find(records, benchmark, key="median_per_unit_s", **params):
     for r in records:
         if r["benchmark"].endswith(benchmark) and all(
             r["params"].get(k) == v for k, v in params.items()
         ):
-            return r["median_per_unit_s"]
+            return r[key]
     return None
 
 
 def ratios(records) -> dict:
-    """The figures the targets are stated in (see benchmarks/README.md)."""
+    """The figures the targets are stated in (see benchmarks/README.md).
+
+    Every ``x_*`` ratio is the median of per-repeat ratios within one
+    round-robin group, not a ratio of medians.
+    """
     import _models
     import bench_batch
 
+    R = "median_ratio_to_yardstick"
     out = {"controller": {}, "rollout": {}, "batch": {}, "peers": {}}
     for robot in _models.NAMES:
         rnea = _find(records, "BareRnea.time_rnea", robot=robot)
         row = {"rnea_us": rnea * 1e6}
         for law in ("FIDC", "IDC", "CTSM", "CFPD+"):
-            t = _find(
-                records,
-                "ControllerStep.time_compute_torque",
-                robot=robot,
-                law=law,
-            )
-            tc = _find(
-                records,
-                "ControllerStep.time_torque_checked",
-                robot=robot,
-                law=law,
-            )
+            name = "ControllerStep.time_compute_torque"
             row[law] = {
-                "us": t * 1e6,
-                "x_rnea": t / rnea,
-                "checked_us": tc * 1e6,
-                "checked_x_rnea": tc / rnea,
+                "us": _find(records, name, robot=robot, law=law) * 1e6,
+                "x_rnea": _find(records, name, R, robot=robot, law=law),
             }
+        name = "ControllerStep.time_torque_checked"
+        row["FIDC"]["checked_us"] = (
+            _find(records, name, robot=robot, law="FIDC") * 1e6
+        )
+        row["FIDC"]["checked_x_rnea"] = _find(
+            records, name, R, robot=robot, law="FIDC"
+        )
         out["controller"][robot] = row
     for robot in _models.NAMES:
         sim = _find(records, "Rollout.time_simulate", robot=robot)
         floor = _find(records, "PinocchioFloor.time_floor", robot=robot)
-        nv = _models.load(robot).robot.nv
         out["rollout"][robot] = {
-            "nv": nv,
+            "nv": _models.load(robot).robot.nv,
             "step_us": sim * 1e6,
             "floor_us": floor * 1e6,
-            "x_floor": sim / floor,
+            "x_floor": _find(records, "Rollout.time_simulate", R, robot=robot),
             "overhead_us": (sim - floor) * 1e6,
         }
     seq = _find(records, "Sequential.time_simulate_loop")
     out["batch"]["sequential_robot_steps_per_s"] = 1.0 / seq
     for n_threads in bench_batch.Batch.params[1]:
         for n in bench_batch.Batch.params[0]:
-            t = _find(
-                records,
-                "Batch.time_simulate_batch",
-                n_members=n,
-                n_threads=n_threads,
-            )
+            kw = {"n_members": n, "n_threads": n_threads}
+            t = _find(records, "Batch.time_simulate_batch", **kw)
+            x = _find(records, "Batch.time_simulate_batch", R, **kw)
             out["batch"][f"N={n}, threads={n_threads}"] = {
                 "robot_steps_per_s": 1.0 / t,
                 "us_per_robot_step": t * 1e6,
-                "x_sequential": seq / t,
+                "x_sequential": 1.0 / x,
             }
-    mj = _find(records, "MujocoPanda.time_mujoco")
-    ours_panda = out["rollout"]["panda"]["step_us"] * 1e-6
-    if mj is not None:
-        out["peers"]["mujoco_panda"] = {
-            "step_us": mj * 1e6,
-            "ours_step_us": ours_panda * 1e6,
-            "ours_over_peer": ours_panda / mj,
+    # Peers: timed in the rollout groups, as ratios to the same floor.
+    for key, bench, robot in (
+        ("mujoco_panda", "MujocoPanda.time_mujoco", "panda"),
+        (
+            "closed_form_2dof_floats",
+            "ClosedForm2Dof.time_closed_form",
+            "paper_2dof",
+        ),
+    ):
+        t = _find(records, bench)
+        if t is None:
+            continue
+        peer_x = _find(records, bench, R)
+        ours_x = out["rollout"][robot]["x_floor"]
+        out["peers"][key] = {
+            "step_us": t * 1e6,
+            "ours_step_us": out["rollout"][robot]["step_us"],
+            "ours_over_peer": ours_x / peer_x,
         }
-    cf = _find(records, "ClosedForm2Dof.time_closed_form")
-    ours_2 = out["rollout"]["paper_2dof"]["step_us"] * 1e-6
-    out["peers"]["closed_form_2dof_floats"] = {
-        "step_us": cf * 1e6,
-        "ours_step_us": ours_2 * 1e6,
-        "ours_over_peer": ours_2 / cf,
-    }
     return out
 
 
@@ -239,7 +306,9 @@ def markdown(env, r) -> str:
         f"{env['load_after']} (a shared machine: other processes may have "
         "been running)",
         f"- Medians over {env['repeats']} repeats of at least "
-        f"{env['min_time']} s each; command: `{env['command']}`",
+        f"{env['min_time']} s each, timed round-robin within each group "
+        "(a yardstick and what is compared with it), ratios the median of "
+        f"per-repeat ratios; command: `{env['command']}`",
         "",
         "## 1. Controller step (target: FIDC at most 3x one bare rnea, "
         "2-DOF arm and Panda)",
@@ -330,11 +399,11 @@ def markdown(env, r) -> str:
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--repeat", type=int, default=9)
     parser.add_argument(
         "--min-time",
         type=float,
-        default=0.2,
+        default=0.1,
         help="seconds per repeat, at least one call",
     )
     parser.add_argument(
@@ -346,8 +415,8 @@ def main(argv=None):
     parser.add_argument(
         "--only",
         nargs="*",
-        help="run only cases whose name contains one of these"
-        " (no report is written)",
+        help="run only the groups whose label contains one of these"
+        " (controller, rollout, batch, a robot name); no report is written",
     )
     args = parser.parse_args(argv)
     if args.quick:
