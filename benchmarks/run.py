@@ -437,7 +437,7 @@ def main(argv=None):
         + (" --quick" if args.quick else "")
         + (
             ""
-            if args.repeat == 7 or args.quick
+            if args.repeat == 9 or args.quick
             else f" --repeat " f"{args.repeat}"
         ),
     }

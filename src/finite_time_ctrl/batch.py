@@ -30,7 +30,12 @@ from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
-from .simulate import _check_inputs, _divergence_message, _make_rollout
+from .simulate import (
+    _check_inputs,
+    _divergence_message,
+    _make_rollout,
+    _rk4_constants,
+)
 from .trajectories.base import Reference, Trajectory
 
 
@@ -309,7 +314,7 @@ def _batched_torque(controllers, n_threads):
     if kind is FIDC:
         Kp = _stack([c.Kp for c in controllers])
         Kd = _stack([c.Kd for c in controllers])
-        a1, a2 = c0.a1, c0.a2
+        a1, a2 = c0._a1, c0._a2
 
         def fidc(Q, V, QD, VD, AD, out):
             E = Q - QD
@@ -335,7 +340,7 @@ def _batched_torque(controllers, n_threads):
     k1 = _stack([c.k1 for c in controllers])
     k2 = _stack([c.k2 for c in controllers])
     ibg = _stack([c._inv_beta_gamma for c in controllers])
-    gamma, tmg, r = c0.gamma, c0._two_minus_gamma, c0.r
+    gamma, tmg, r = c0.gamma, c0._two_minus_gamma, c0._r
 
     def ctsm(Q, V, QD, VD, AD, out):
         E = Q - QD
@@ -404,7 +409,7 @@ def _batched_forward(plant, n, n_threads):
 
 def _rk4_euclidean(plant, fd, q, v, tau, h):
     """Simulate's ``_rk4_euclidean`` on (N, n) arrays, op for op."""
-    hh = 0.5 * h
+    hh, h, h6, two = _rk4_constants(h)
     a1, b1 = fd(q, v, tau)
     v2 = v + hh * a1
     a2, b2 = fd(q + hh * v, v2, tau)
@@ -412,9 +417,8 @@ def _rk4_euclidean(plant, fd, q, v, tau, h):
     a3, b3 = fd(q + hh * v2, v3, tau)
     v4 = v + h * a3
     a4, b4 = fd(q + h * v3, v4, tau)
-    h6 = h / 6.0
-    q_next = q + h6 * (v + 2.0 * (v2 + v3) + v4)
-    v_next = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+    q_next = q + h6 * (v + two * (v2 + v3) + v4)
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next, b1 + b2 + b3 + b4
 
 
@@ -425,7 +429,7 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
     def step(Q, DV):
         return np.array([integrate(model, x, d) for x, d in zip(Q, DV)])
 
-    hh = 0.5 * h
+    hh, h, h6, two = _rk4_constants(h)
     a1, b1 = fd(q, v, tau)
     v2 = v + hh * a1
     a2, b2 = fd(step(q, hh * v), v2, tau)
@@ -433,8 +437,8 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
     a3, b3 = fd(step(q, hh * v2), v3, tau)
     v4 = v + h * a3
     a4, b4 = fd(step(q, h * v3), v4, tau)
-    q_next = step(q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
-    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    q_next = step(q, h6 * (v + two * (v2 + v3) + v4))
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next, b1 + b2 + b3 + b4
 
 

@@ -224,6 +224,24 @@ def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
     return n_steps
 
 
+# NumPy converts a Python float operand into an array on every call (0.15
+# us, half the cost of the operation on a short vector); the RK4 constants
+# are therefore kept as 0-d arrays, made once per step size. Same doubles,
+# same products: the results are unchanged bit for bit.
+_RK4_CONSTANTS: dict = {}
+
+
+def _rk4_constants(h):
+    """Return (h/2, h, h/6, 2) as 0-d arrays, cached by ``h``."""
+    c = _RK4_CONSTANTS.get(h)
+    if c is None:
+        if len(_RK4_CONSTANTS) > 64:
+            _RK4_CONSTANTS.clear()
+        c = tuple(np.array(x) for x in (0.5 * h, h, h / 6.0, 2.0))
+        _RK4_CONSTANTS[h] = c
+    return c
+
+
 def _rk4_euclidean(plant, fd, q, v, tau, h):
     """One RK4 step of (q, v) for nq == nv, where q moves by addition.
 
@@ -233,7 +251,7 @@ def _rk4_euclidean(plant, fd, q, v, tau, h):
     zero error (docs/performance.md), so rollouts would no longer match the
     textbook loop to 1e-12.
     """
-    hh = 0.5 * h
+    hh, h, h6, two = _rk4_constants(h)
     a1 = fd(q, v, tau)
     v2 = v + hh * a1
     a2 = fd(q + hh * v, v2, tau)
@@ -241,16 +259,15 @@ def _rk4_euclidean(plant, fd, q, v, tau, h):
     a3 = fd(q + hh * v2, v3, tau)
     v4 = v + h * a3
     a4 = fd(q + h * v3, v4, tau)
-    h6 = h / 6.0
-    q_next = q + h6 * (v + 2.0 * (v2 + v3) + v4)
-    v_next = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+    q_next = q + h6 * (v + two * (v2 + v3) + v4)
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next
 
 
 def _rk4_lie_group(plant, fd, q, v, tau, h):
     """One RK4 step with every stage's configuration on the Lie group."""
     model, integrate = plant.model, pin.integrate
-    hh = 0.5 * h
+    hh, h, h6, two = _rk4_constants(h)
     a1 = fd(q, v, tau)
     v2 = v + hh * a1
     a2 = fd(integrate(model, q, hh * v), v2, tau)
@@ -258,8 +275,8 @@ def _rk4_lie_group(plant, fd, q, v, tau, h):
     a3 = fd(integrate(model, q, hh * v2), v3, tau)
     v4 = v + h * a3
     a4 = fd(integrate(model, q, h * v3), v4, tau)
-    q_next = integrate(model, q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
-    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    q_next = integrate(model, q, h6 * (v + two * (v2 + v3) + v4))
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next
 
 

@@ -54,6 +54,8 @@ class CFPDPlus(Controller):
         else:
             self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
         self._zero_v = np.zeros(nv)
+        # 0-d exponents for the hot path (see FIDC); fixed at construction.
+        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (19), shape (nv,)."""
@@ -65,8 +67,8 @@ class CFPDPlus(Controller):
         de = v - v_d
         tau = pin.computeCoriolisMatrix(model, data, q, v) @ v_d
         tau += pin.rnea(model, data, q, self._zero_v, a_d)
-        tau -= copysign(self.Kp * fabs(e) ** self.a1, e) + copysign(
-            self.Kd * fabs(de) ** self.a2, de
+        tau -= copysign(self.Kp * fabs(e) ** self._a1, e) + copysign(
+            self.Kd * fabs(de) ** self._a2, de
         )
         if self.robot._has_damping:
             tau += self.robot.damping * v_d

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pinocchio as pin
 from numpy import copysign, fabs
 
@@ -54,6 +55,8 @@ class CTSM(Controller):
         self.k2 = diagonal_gain(k2, nv, "k2", _WHERE)
         self.r = exponent_in(r, 0.0, 1.0, "r", _WHERE)
         self._inv_beta_gamma = 1.0 / (self.beta * self.gamma)
+        # 0-d exponent for the hot path (see FIDC); fixed at construction.
+        self._r = np.array(self.r)
         self._two_minus_gamma = 2.0 - self.gamma
 
     def sliding_variable(self, e, de):
@@ -78,7 +81,7 @@ class CTSM(Controller):
         a_cmd = a_d - (
             copysign(self._inv_beta_gamma * ade**self._two_minus_gamma, de)
             + self.k1 * s
-            + copysign(self.k2 * fabs(s) ** self.r, s)
+            + copysign(self.k2 * fabs(s) ** self._r, s)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:

@@ -69,6 +69,10 @@ class FIDC(Controller):
                     UserWarning,
                     stacklevel=2,
                 )
+        # The hot path reads the exponents as 0-d arrays: NumPy converts a
+        # Python float operand on every call, which costs half the power.
+        # Build a new controller to change them.
+        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
@@ -88,8 +92,8 @@ class FIDC(Controller):
         de = v - v_d
         a_cmd = (
             a_d
-            - copysign(self.Kp * fabs(e) ** self.a1, e)
-            - copysign(self.Kd * fabs(de) ** self.a2, de)
+            - copysign(self.Kp * fabs(e) ** self._a1, e)
+            - copysign(self.Kd * fabs(de) ** self._a2, de)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:
