@@ -53,3 +53,36 @@ class BareRnea:
 
     def time_rnea(self, robot):
         pin.rnea(*self.args)
+
+
+class BatchedControllerStep:
+    """The torque of one law for N members at once, as simulate_batch
+    computes it (one vectorised law and one ``rneaInParallel``), per
+    member."""
+
+    params = (list(_models.NAMES), ["FIDC"], [256])
+    param_names = ("robot", "law", "n_members")
+
+    def setup(self, robot, law, n_members):
+        from finite_time_ctrl.batch import _batched_torque, default_threads
+
+        case = _models.load(robot)
+        ctrl = _models.paper_gains(case.robot)[law]
+        n = case.robot.nv
+        rng = np.random.default_rng(3)
+        self.torque = _batched_torque(
+            [ctrl] * n_members, default_threads(n_members)
+        )
+        ref = case.trajectory(1.234)
+        self.args = (
+            case.q0 + 0.1 * rng.standard_normal((n_members, n)),
+            0.3 * rng.standard_normal((n_members, n)),
+            np.tile(ref.q, (n_members, 1)),
+            np.tile(ref.v, (n_members, 1)),
+            np.tile(ref.a, (n_members, 1)),
+            np.empty((n_members, n)),
+        )
+        self.per = n_members
+
+    def time_batched_torque(self, robot, law, n_members):
+        self.torque(*self.args)

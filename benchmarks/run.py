@@ -131,6 +131,21 @@ def groups():
         )
         out.append((f"controller/{robot}", cases))
     for robot in _models.NAMES:
+        out.append(
+            (
+                f"controller-batch/{robot}",
+                [
+                    ("bench_controller", "BareRnea", (robot,), "time_rnea"),
+                    (
+                        "bench_controller",
+                        "BatchedControllerStep",
+                        (robot, "FIDC", 256),
+                        "time_batched_torque",
+                    ),
+                ],
+            )
+        )
+    for robot in _models.NAMES:
         cases = [
             ("bench_rollout", "PinocchioFloor", (robot,), "time_floor"),
             ("bench_rollout", "Rollout", (robot,), "time_simulate"),
@@ -242,6 +257,20 @@ def ratios(records) -> dict:
         row["FIDC"]["checked_x_rnea"] = _find(
             records, name, R, robot=robot, law="FIDC"
         )
+        row["FIDC"]["batched_256_us_per_member"] = (
+            _find(
+                records,
+                "BatchedControllerStep.time_batched_torque",
+                robot=robot,
+            )
+            * 1e6
+        )
+        row["FIDC"]["batched_256_x_rnea"] = _find(
+            records,
+            "BatchedControllerStep.time_batched_torque",
+            R,
+            robot=robot,
+        )
         out["controller"][robot] = row
     for robot in _models.NAMES:
         sim = _find(records, "Rollout.time_simulate", robot=robot)
@@ -314,8 +343,9 @@ def markdown(env, r) -> str:
         "2-DOF arm and Panda)",
         "",
         "| robot | nv | rnea [us] | FIDC [us] | FIDC / rnea | IDC / rnea |"
-        " CTSM / rnea | CFPD+ / rnea | FIDC.torque (checked) / rnea |",
-        "|---|---|---|---|---|---|---|---|---|",
+        " CTSM / rnea | CFPD+ / rnea | FIDC.torque (checked) / rnea |"
+        " batched FIDC, N=256, per member / rnea |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for robot, row in r["controller"].items():
         nv = r["rollout"][robot]["nv"]
@@ -324,15 +354,18 @@ def markdown(env, r) -> str:
             f"{row['FIDC']['us']:.2f} | {row['FIDC']['x_rnea']:.2f} | "
             f"{row['IDC']['x_rnea']:.2f} | {row['CTSM']['x_rnea']:.2f} | "
             f"{row['CFPD+']['x_rnea']:.2f} | "
-            f"{row['FIDC']['checked_x_rnea']:.2f} |"
+            f"{row['FIDC']['checked_x_rnea']:.2f} | "
+            f"{row['FIDC']['batched_256_x_rnea']:.2f} |"
         )
+    lines.append("")
     for robot in ("paper_2dof", "panda"):
         x = r["controller"][robot]["FIDC"]["x_rnea"]
-        lines.append("")
+        xb = r["controller"][robot]["FIDC"]["batched_256_x_rnea"]
         lines.append(
-            f"- {robot}: FIDC / rnea = {x:.2f}, target <= 3: "
+            f"- {robot}: one FIDC step / rnea = {x:.2f}, target <= 3: "
             f"{_verdict(x <= 3.0)}"
             + ("" if x <= 3.0 else f" by a factor {x / 3.0:.2f}")
+            + f"; in a batch of 256, per member: {xb:.2f}"
         )
     lines += [
         "",
