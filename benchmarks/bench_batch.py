@@ -68,3 +68,36 @@ class Sequential:
             ftc.simulate(
                 c.robot, self.ctrl, c.trajectory, q0, t_final=T_FINAL, dt=DT
             )
+
+
+class BatchFloor:
+    """The Pinocchio calls of one lockstep step, bare: 1 rneaInParallel
+    and 4 abaInParallel over the N members."""
+
+    params = ([256], [1, 2])
+    param_names = ("n_members", "n_threads")
+
+    def setup(self, n_members, n_threads):
+        import pinocchio as pin
+
+        case = _models.load("panda")
+        m = case.robot.model
+        self.pin, self.n_threads = pin, n_threads
+        self.pool = pin.ModelPool(m, n_threads)
+        q0 = _initial_states(case, n_members)
+        self.Q = q0.T.copy(order="F")
+        self.V = np.full((m.nv, n_members), 0.3, order="F")
+        self.T = np.full((m.nv, n_members), 0.1, order="F")
+        self.out = np.empty((m.nv, n_members), order="F")
+        self.per = n_members * N_STEPS
+
+    def time_batch_floor(self, n_members, n_threads):
+        pin, nt, pool = self.pin, self.n_threads, self.pool
+        Q, V, T, out = self.Q, self.V, self.T, self.out
+        rnea, aba = pin.rneaInParallel, pin.abaInParallel
+        for _ in range(N_STEPS):
+            rnea(nt, pool, Q, V, T, out)
+            aba(nt, pool, Q, V, T, out)
+            aba(nt, pool, Q, V, T, out)
+            aba(nt, pool, Q, V, T, out)
+            aba(nt, pool, Q, V, T, out)

@@ -172,6 +172,8 @@ def groups():
             cases.append(
                 ("bench_batch", "Batch", (n, n_threads), "time_simulate_batch")
             )
+            floor = ("BatchFloor", (n, n_threads), "time_batch_floor")
+            cases.append(("bench_batch", *floor))
     out.append(("batch/panda", cases))
     return out
 
@@ -289,10 +291,13 @@ def ratios(records) -> dict:
             kw = {"n_members": n, "n_threads": n_threads}
             t = _find(records, "Batch.time_simulate_batch", **kw)
             x = _find(records, "Batch.time_simulate_batch", R, **kw)
+            floor = _find(records, "BatchFloor.time_batch_floor", **kw)
             out["batch"][f"N={n}, threads={n_threads}"] = {
                 "robot_steps_per_s": 1.0 / t,
                 "us_per_robot_step": t * 1e6,
                 "x_sequential": 1.0 / x,
+                "pinocchio_floor_us_per_robot_step": floor * 1e6,
+                "floor_robot_steps_per_s": 1.0 / floor,
             }
     # Peers: timed in the rollout groups, as ratios to the same floor.
     for key, bench, robot in (
@@ -399,17 +404,19 @@ def markdown(env, r) -> str:
         f"{r['batch']['sequential_robot_steps_per_s']:,.0f} robot-steps/s.",
         "",
         "| batch | robot-steps/s | us per robot-step | x sequential | "
-        "target |",
-        "|---|---|---|---|---|",
+        ">= 5x sequential | >= 200 000 robot-steps/s | Pinocchio calls alone"
+        " [us per robot-step] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for key, row in r["batch"].items():
         if not isinstance(row, dict):
             continue
-        ok = row["x_sequential"] >= 5.0 and row["robot_steps_per_s"] >= 2e5
         lines.append(
             f"| {key} | {row['robot_steps_per_s']:,.0f} | "
             f"{row['us_per_robot_step']:.2f} | {row['x_sequential']:.1f} | "
-            f"{_verdict(ok)} |"
+            f"{_verdict(row['x_sequential'] >= 5.0)} | "
+            f"{_verdict(row['robot_steps_per_s'] >= 2e5)} | "
+            f"{row['pinocchio_floor_us_per_robot_step']:.2f} |"
         )
     lines += [
         "",
@@ -451,7 +458,18 @@ def main(argv=None):
         help="run only the groups whose label contains one of these"
         " (controller, rollout, batch, a robot name); no report is written",
     )
+    parser.add_argument(
+        "--render",
+        type=Path,
+        help="re-write the Markdown report of a results .json; no timing",
+    )
     args = parser.parse_args(argv)
+    if args.render:
+        data = json.loads(args.render.read_text())
+        args.render.with_suffix(".md").write_text(
+            markdown(data["environment"], data["ratios"])
+        )
+        return
     if args.quick:
         args.repeat, args.min_time = 3, 0.05
     env = {
