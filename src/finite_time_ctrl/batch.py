@@ -376,6 +376,8 @@ def _batched_forward(plant, n, n_threads):
     The function returns ``(A, bad)`` with ``bad`` a list of members whose
     mass matrix is not positive definite (only for mimic plants).
     """
+    if plant.has_mimic and plant.nv == 2:
+        return _mimic_2dof_forward(plant)
     if plant.has_mimic:
         single = plant._fd
         nv = plant.nv
@@ -405,6 +407,50 @@ def _batched_forward(plant, n, n_threads):
         return A, no_failure
 
     return fd
+
+
+def _mimic_2dof_forward(plant):
+    """Forward dynamics of N members of a 2-DOF mimic plant.
+
+    CRBA and the nonlinear effects member by member (ABA refuses mimic
+    joints and has no batched twin for them), then the closed-form 2x2
+    solve of ``robot._solve_spd`` on all members at once: the same
+    floating-point operations in the same order, so the same bits.
+    """
+    model, data = plant.model, plant.data
+    nle = pin.nonLinearEffects
+    if plant._crba_upper_only:
+
+        def crba(model, data, q):
+            return plant._crba(q)
+    else:
+        crba = pin.crba
+    damped = plant._has_damping
+    D = plant.damping
+
+    def fd_mimic_2dof(Q, V, TAU):
+        n = Q.shape[0]
+        M = np.empty((n, 2, 2))
+        H = np.empty((n, 2))
+        for i in range(n):
+            M[i] = crba(model, data, Q[i])
+            H[i] = nle(model, data, Q[i], V[i])
+        B = TAU - D * V - H if damped else TAU - H
+        m00, m01, m10, m11 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+        det = m00 * m11 - m01 * m10
+        ok = (m00 > 0.0) & (det > 0.0)
+        det = np.where(ok, det, 1.0)
+        b0, b1 = B[:, 0], B[:, 1]
+        A = np.empty((n, 2))
+        A[:, 0] = (m11 * b0 - m01 * b1) / det
+        A[:, 1] = (m00 * b1 - m10 * b0) / det
+        if ok.all():
+            return A, []
+        bad = np.flatnonzero(~ok).tolist()
+        A[bad] = 0.0
+        return A, bad
+
+    return fd_mimic_2dof
 
 
 def _rk4_euclidean(plant, fd, q, v, tau, h):
