@@ -44,3 +44,11 @@ class SimulationError(FiniteTimeCtrlError, RuntimeError):
         """Store the message and the partial rollout."""
         super().__init__(message)
         self.rollout = rollout
+
+
+class ModelWarning(UserWarning):
+    """A robot description failed a check that ``strict=False`` waived."""
+
+
+class LimitWarning(UserWarning):
+    """A reference leaves the robot's position or velocity limits."""

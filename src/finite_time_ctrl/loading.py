@@ -1,58 +1,233 @@
-"""``load_robot``: a :class:`~finite_time_ctrl.Robot` from a name or a file."""
+"""``load_robot``: a checked :class:`~finite_time_ctrl.Robot` from anywhere.
+
+A name (bundled, or a fixed-base arm of example-robot-data, see
+:mod:`~finite_time_ctrl.registry`), a URDF path, a ``pin.Model`` or a
+``pin.RobotWrapper``. URDFs go through a strict XML parse, yourdfpy, the
+physics checks of :mod:`~finite_time_ctrl.validation`, then Pinocchio
+(``mimic=True``); the model is checked again (bodies, M(q)) and optionally
+reduced by locking joints.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import difflib
+import os
+import tempfile
 from pathlib import Path
 
+import numpy as np
 import pinocchio as pin
 
-from ._resources import bundled_robots
-from .exceptions import ModelError, RobotNotFoundError
+from .exceptions import ModelError, RobotNotFoundError, ShapeError
+from .registry import find_robot
 from .robot import Robot
+from .validation import (
+    check_model,
+    check_urdf,
+    parse_urdf_xml,
+    refuse_floating_base,
+)
+
+_MIMIC = "JointModelMimic"
 
 
-def load_robot(name_or_path, *, package_dirs=()) -> Robot:
-    """Load a fixed-base robot.
+def load_robot(
+    name_or_path,
+    *,
+    package_dirs=(),
+    locked_joints=(),
+    q_locked=None,
+    viscous_friction=None,
+    strict: bool = True,
+) -> Robot:
+    """Load and check a fixed-base robot.
 
     Args:
-        name_or_path: The name of a bundled robot (``"paper_2dof"``), the
-            path of a URDF file, a ``pin.Model`` or a ``pin.RobotWrapper``.
-        package_dirs: Extra directories searched for ``package://`` URIs.
+        name_or_path: A name listed by ``ftc robots`` (``"paper_2dof"``,
+            ``"panda"``, ``"ur5"``...), the path of a URDF file, a
+            ``pin.Model`` or a ``pin.RobotWrapper``.
+        package_dirs: Extra directories searched for ``package://`` URIs
+            (meshes), after those of a named robot.
+        locked_joints: Names of joints fixed at their value in
+            ``q_locked``; the robot is Pinocchio's reduced model without
+            them (e.g. a Panda with its fingers fixed). Locking the joint a
+            mimic joint follows locks the mimic joint too.
+        q_locked: Configuration of the full model at which joints are
+            locked, shape (nq,) of the full model; neutral if omitted.
+        viscous_friction: Viscous friction per velocity of the (reduced)
+            robot, shape (nv,) or a scalar [N m s/rad], added to the URDF's
+            ``<dynamics damping>`` in D of Eq. (1).
+        strict: If True a failed physics check raises; if False it warns
+            (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
+            model is used anyway. Malformed files always raise.
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
 
     Raises:
-        RobotNotFoundError: If the name is unknown or the file is missing.
-        ModelError: If the URDF cannot be parsed.
+        RobotNotFoundError: If the name is unknown (the message lists the
+            close matches) or the file is missing.
+        ModelError: If the file is malformed, fails a physics check, has a
+            floating base, or a locked joint is unknown.
+        ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
+            shape.
     """
     if isinstance(name_or_path, pin.RobotWrapper):
-        return Robot(name_or_path.model)
-    if isinstance(name_or_path, pin.Model):
-        return Robot(name_or_path)
-    bundled = bundled_robots()
-    key = str(name_or_path)
-    if key in bundled:
-        return _from_urdf(bundled[key], key, package_dirs)
+        model, name, urdf, dirs = name_or_path.model, None, None, ()
+    elif isinstance(name_or_path, pin.Model):
+        model, name, urdf, dirs = name_or_path, None, None, ()
+    else:
+        urdf, name, dirs = _resolve(name_or_path)
+        model = None
+    dirs = tuple(str(d) for d in (*dirs, *package_dirs))
+    if model is None:
+        model = _parse_urdf(urdf, dirs, strict)
+    else:
+        model = pin.Model(model)
+    refuse_floating_base(model)
+    if locked_joints:
+        model = _lock(model, locked_joints, q_locked)
+    elif q_locked is not None:
+        raise ModelError("q_locked was given but locked_joints is empty")
+    check_model(model, strict=strict)
+    damping = np.array(model.damping, dtype=float)
+    if viscous_friction is not None:
+        f = np.asarray(viscous_friction, dtype=float)
+        if f.ndim == 0:
+            f = np.full(model.nv, float(f))
+        if f.shape != (model.nv,):
+            raise ShapeError(
+                f"viscous_friction has shape {f.shape} but the robot has "
+                f"nv={model.nv}; expected a scalar or shape ({model.nv},)"
+            )
+        if not np.all(np.isfinite(f) & (f >= 0)):
+            i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
+            raise ModelError(
+                f"viscous_friction must be finite and >= 0 [N m s/rad]; got "
+                f"viscous_friction[{i}]={f[i]!r}"
+            )
+        damping = damping + f
+    return Robot(
+        model, name=name, urdf_path=urdf, package_dirs=dirs, damping=damping
+    )
+
+
+def _resolve(name_or_path):
+    key = os.fspath(name_or_path)
     path = Path(key).expanduser()
-    if path.suffix.lower() == ".urdf" or path.exists():
+    is_pathlike = (
+        not isinstance(name_or_path, str)
+        or path.suffix.lower() == ".urdf"
+        or os.sep in key
+    )
+    if is_pathlike or path.is_file():
         if not path.is_file():
             raise RobotNotFoundError(f"URDF file not found: {path}")
-        return _from_urdf(path, path.stem, package_dirs)
-    close = difflib.get_close_matches(key, list(bundled), n=5, cutoff=0.5)
-    hint = f"; did you mean {', '.join(close)}?" if close else ""
-    raise RobotNotFoundError(
-        f"unknown robot {key!r}: not a known name and not a file"
-        f"{hint} Known names: {', '.join(bundled)}"
-    )
+        return path, path.stem, ()
+    entry = find_robot(key)
+    return entry.urdf, entry.name, entry.package_dirs
 
 
-def _from_urdf(path: Path, name: str, package_dirs) -> Robot:
+def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
+    import yourdfpy
+
+    parse_urdf_xml(path)
     try:
-        model = pin.buildModelFromUrdf(str(path), mimic=True)
-    except (RuntimeError, ValueError) as err:
-        raise ModelError(f"cannot parse URDF {path}: {err}") from err
-    return Robot(
-        model, name=name, urdf_path=path, package_dirs=package_dirs
-    )
+        with _captured_stderr():
+            urdf = yourdfpy.URDF.load(
+                str(path),
+                build_scene_graph=False,
+                build_collision_scene_graph=False,
+                load_meshes=False,
+                load_collision_meshes=False,
+            )
+    except Exception as err:  # yourdfpy raises many builtin types
+        raise ModelError(
+            f"{path}: not a valid URDF ({type(err).__name__}: {err})"
+        ) from err
+    check_urdf(path, urdf.robot, strict=strict)
+    with _captured_stderr() as log:
+        try:
+            model = pin.buildModelFromUrdf(str(path), mimic=True)
+        except (RuntimeError, ValueError) as err:
+            detail = _first_error(log) or str(err)
+            raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
+    return model
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Collect what C++ code writes on file descriptor 2.
+
+    urdfdom prints its diagnostics there; they are turned into the message
+    of the ModelError instead of cluttering the terminal.
+    """
+    log = {"text": ""}
+    try:
+        fd = os.dup(2)
+    except OSError:
+        yield log
+        return
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield log
+        finally:
+            os.dup2(fd, 2)
+            os.close(fd)
+            tmp.seek(0)
+            log["text"] = tmp.read().decode(errors="replace")
+
+
+def _first_error(log) -> str:
+    for line in log["text"].splitlines():
+        line = line.strip()
+        if line.startswith("Error:"):
+            return line[len("Error:"):].strip()
+    return ""
+
+
+def _lock(model: pin.Model, names, q_locked) -> pin.Model:
+    if isinstance(names, str):
+        names = [names]
+    ids = []
+    for name in names:
+        if not model.existJointName(name):
+            movable = [
+                model.names[i] for i in range(1, model.njoints)
+            ]
+            close = difflib.get_close_matches(name, movable, n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            raise ModelError(
+                f"locked_joints: the model has no joint {name!r}{hint} "
+                f"Joints: {', '.join(movable)}"
+            )
+        ids.append(model.getJointId(name))
+    # A mimic joint follows the joint sharing its idx_q; lock followers
+    # with their primary, and refuse a follower on its own.
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        if joint.shortname() != _MIMIC:
+            continue
+        primary = next(
+            k for k in range(1, model.njoints)
+            if model.joints[k].nq > 0 and model.joints[k].idx_q == joint.idx_q
+        )
+        if primary in ids and i not in ids:
+            ids.append(i)
+        elif i in ids and primary not in ids:
+            raise ModelError(
+                f"locked_joints: {model.names[i]!r} is a mimic joint of "
+                f"{model.names[primary]!r}; lock {model.names[primary]!r} "
+                f"instead (its mimic joints are locked with it)"
+            )
+    if q_locked is None:
+        q_locked = pin.neutral(model)
+    q_locked = np.asarray(q_locked, dtype=float)
+    if q_locked.shape != (model.nq,):
+        raise ShapeError(
+            f"q_locked has shape {q_locked.shape} but the full model has "
+            f"nq={model.nq}; expected shape ({model.nq},)"
+        )
+    return pin.buildReducedModel(model, sorted(set(ids)), q_locked)

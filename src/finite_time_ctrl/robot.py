@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import ShapeError
+from .validation import refuse_floating_base
 
 _MIMIC = "JointModelMimic"
 
@@ -60,7 +61,10 @@ class Robot:
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
+            ModelError: If the model has a floating (free-flyer or planar)
+                base: the controllers here are for fixed-base manipulators.
         """
+        refuse_floating_base(model)
         self.model = model
         self.data = model.createData()
         self.name = name or model.name or "robot"
