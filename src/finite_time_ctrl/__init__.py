@@ -10,13 +10,17 @@ from .controllers import CFPDPlus, Controller, CTSM, FIDC, IDC
 from .exceptions import (
     FiniteTimeCtrlError,
     GainError,
+    LimitWarning,
     ModelError,
+    ModelWarning,
     RobotNotFoundError,
     ShapeError,
     SimulationError,
     TrajectoryError,
 )
+from .limits import check_limits
 from .loading import load_robot
+from .registry import known_robots
 from .robot import Robot
 from .rollout import Rollout
 from .simulate import simulate
@@ -32,13 +36,17 @@ __all__ = [
     "FiniteTimeCtrlError",
     "GainError",
     "IDC",
+    "LimitWarning",
     "ModelError",
+    "ModelWarning",
     "Robot",
     "RobotNotFoundError",
     "Rollout",
     "ShapeError",
     "SimulationError",
     "TrajectoryError",
+    "check_limits",
+    "known_robots",
     "load_robot",
     "metrics",
     "sig",

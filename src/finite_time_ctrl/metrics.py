@@ -79,6 +79,18 @@ def torque_rms_second_difference(rollout: Rollout) -> np.ndarray:
     return np.sqrt(np.mean(d2**2, axis=0))
 
 
+def saturation_fraction(rollout: Rollout):
+    """Return per joint the fraction of samples whose torque was clipped.
+
+    Returns:
+        An array of shape (nv,) in [0, 1], or ``None`` if the rollout was
+        simulated without ``saturate=True``.
+    """
+    if rollout.saturated is None:
+        return None
+    return np.mean(rollout.saturated, axis=0)
+
+
 def joint_metrics(
     rollout: Rollout, tolerances=SETTLING_TOLERANCES
 ) -> list[dict]:
@@ -92,7 +104,8 @@ def joint_metrics(
         One dict per joint with the keys ``tau0``, ``peak_abs_tau``,
         ``t_peak_abs_tau``, ``settling_time`` (a dict keyed by tolerance,
         seconds or None), ``final_abs_e``, ``final_abs_de``, ``rms_e`` and
-        ``tau_rms_second_difference``.
+        ``tau_rms_second_difference``, plus ``saturation_fraction`` when
+        the rollout was simulated with ``saturate=True``.
     """
     peak, t_peak = peak_abs_torque(rollout)
     tau0 = initial_torque(rollout)
@@ -100,6 +113,7 @@ def joint_metrics(
     rms = rms_error(rollout)
     smooth = torque_rms_second_difference(rollout)
     settle = {_tol_key(tol): settling_time(rollout, tol) for tol in tolerances}
+    saturation = saturation_fraction(rollout)
     joints = []
     for j in range(rollout.tau.shape[1]):
         joints.append(
@@ -114,6 +128,8 @@ def joint_metrics(
                 "tau_rms_second_difference": float(smooth[j]),
             }
         )
+        if saturation is not None:
+            joints[-1]["saturation_fraction"] = float(saturation[j])
     return joints
 
 

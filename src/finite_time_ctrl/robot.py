@@ -103,6 +103,16 @@ class Robot:
         return names
 
     @property
+    def velocity_names(self) -> list[str]:
+        """Name of the joint of each velocity entry, length nv."""
+        names = [""] * self.nv
+        for i in range(1, self.model.njoints):
+            joint = self.model.joints[i]
+            for k in range(joint.nv):
+                names[joint.idx_v + k] = self.model.names[i]
+        return names
+
+    @property
     def effort_limit(self) -> np.ndarray:
         """Torque limit per velocity from the URDF, shape (nv,), [N m]."""
         return np.array(self.model.effortLimit, dtype=float)
@@ -219,6 +229,27 @@ class Robot:
         h = pin.nonLinearEffects(self.model, self.data, q, v)
         L = np.linalg.cholesky(M)
         return np.linalg.solve(L.T, np.linalg.solve(L, tau - h))
+
+    def damping_rate(self, q=None) -> float:
+        r"""Return the fastest decay rate of the damping, :math:`\lambda` [1/s].
+
+        The largest eigenvalue of :math:`M(q)^{-1} D`: under a held
+        torque the joint velocities relax at this rate. A sampled-data loop
+        whose period ``dt`` is not well below :math:`1/\lambda` cannot
+        compensate the damping it sees only at the samples (URDFs written
+        for Gazebo often give damping far above their link inertias).
+
+        Args:
+            q: Configuration, shape (nq,); neutral if omitted.
+        """
+        if not self._has_damping:
+            return 0.0
+        M = self.mass_matrix(self.neutral() if q is None else q)
+        L = np.linalg.cholesky(M)
+        Linv = np.linalg.inv(L)
+        # M^-1 D is similar to the symmetric L^-1 D L^-T.
+        S = Linv @ (self.damping[:, None] * Linv.T)
+        return float(np.linalg.eigvalsh(S)[-1])
 
     # ------------------------------------------------------------------
     # Configuration space

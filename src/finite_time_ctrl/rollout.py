@@ -45,6 +45,9 @@ class Rollout:
         success: Whether the rollout reached ``t_final``.
         status: A key of :data:`STATUS_MESSAGES`.
         message: What happened, with a remedy on failure.
+        saturated: With ``simulate(..., saturate=True)``, whether the
+            controller's torque was clipped to the effort limit, shape
+            (N, nv), bool; ``None`` when saturation was off.
     """
 
     t: np.ndarray
@@ -60,6 +63,7 @@ class Rollout:
     success: bool = True
     status: int = 0
     message: str = STATUS_MESSAGES[0]
+    saturated: np.ndarray | None = None
 
     @property
     def dt(self) -> float:
@@ -95,6 +99,8 @@ class Rollout:
             "format": 1,
         }
         arrays = {name: getattr(self, name) for name in _ARRAYS}
+        if self.saturated is not None:
+            arrays["saturated"] = self.saturated
         np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
         return path
 
@@ -119,6 +125,8 @@ class Rollout:
                 )
             meta = json.loads(str(data["meta"]))
             arrays = {name: data[name] for name in _ARRAYS}
+            if "saturated" in data.files:
+                arrays["saturated"] = data["saturated"]
         return cls(
             **arrays,
             settings=meta["settings"],

@@ -8,6 +8,7 @@ import numpy as np
 
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
+from .limits import check_reference
 from .robot import Robot
 from .rollout import STATUS_MESSAGES, Rollout
 from .trajectories.base import Trajectory
@@ -24,6 +25,8 @@ def simulate(
     dt: float,
     substeps: int = 1,
     throw: bool = True,
+    saturate: bool = False,
+    check_limits: str | None = None,
 ) -> Rollout:
     r"""Simulate a sampled-data tracking loop.
 
@@ -46,6 +49,14 @@ def simulate(
         throw: If True, a diverging plant raises :class:`SimulationError`
             (its ``rollout`` attribute holds the samples computed so far);
             if False the partial rollout is returned with ``success=False``.
+        saturate: If True the controller's torque is clipped to the plant's
+            URDF effort limits before it is applied (joints whose limit is
+            0, unset or infinite are not clipped); ``Rollout.tau`` is then
+            the applied torque and ``Rollout.saturated`` marks the clipped
+            samples.
+        check_limits: ``None``, ``"warn"`` or ``"error"``: check the
+            sampled reference against the plant's position and velocity
+            limits first (:func:`~finite_time_ctrl.limits.check_limits`).
 
     Returns:
         The :class:`Rollout` of the ``t_final / dt + 1`` samples.
@@ -55,6 +66,8 @@ def simulate(
             robot do not match the plant's sizes.
         ValueError: If ``dt``, ``t_final`` or ``substeps`` are invalid.
         SimulationError: If the plant diverges and ``throw`` is True.
+        TrajectoryError: If ``check_limits="error"`` and the reference
+            leaves the limits.
     """
     n_steps = _check_inputs(
         plant, controller, trajectory, t_final, dt, substeps
@@ -67,6 +80,10 @@ def simulate(
     )
     t = np.arange(n_steps + 1) * dt
     ref = trajectory.sample(t)
+    if check_limits is not None:
+        check_reference(plant, ref, t, on_violation=check_limits)
+    limit = _saturation_limit(plant) if saturate else None
+    SAT = np.zeros((n_steps + 1, plant.nv), dtype=bool) if saturate else None
     Q = np.empty((n_steps + 1, plant.nq))
     V = np.empty((n_steps + 1, plant.nv))
     TAU = np.empty((n_steps + 1, plant.nv))
@@ -78,7 +95,7 @@ def simulate(
     with np.errstate(over="ignore", invalid="ignore"):
         n_done, failure = _loop(
             plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps,
-            substeps, dt,
+            substeps, dt, limit, SAT,
         )
     rollout = _make_rollout(
         plant, controller, trajectory, t, ref, Q, V, TAU, n_done,
@@ -88,8 +105,11 @@ def simulate(
             "t_final": float(n_steps * dt),
             "q0": np.asarray(q0, dtype=float).tolist(),
             "v0": None if v0 is None else np.asarray(v0, float).tolist(),
+            "saturate": bool(saturate),
         },
     )
+    if SAT is not None:
+        rollout.saturated = SAT[:n_done]
     if failure is not None:
         rollout.success = False
         rollout.status = 1
@@ -100,12 +120,15 @@ def simulate(
 
 
 def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
-          dt):
+          dt, limit=None, SAT=None):
     """Run the sampled-data loop; return (samples done, failure or None)."""
     h = dt / substeps
     ref_q, ref_v, ref_a = ref
     for k in range(n_steps + 1):
         tau = torque(q, v, ref_q[k], ref_v[k], ref_a[k])
+        if limit is not None:
+            SAT[k] = np.abs(tau) > limit
+            tau = np.clip(tau, -limit, limit)
         Q[k] = q
         V[k] = v
         TAU[k] = tau
@@ -122,6 +145,14 @@ def _loop(plant, torque, step, fd, q, v, ref, Q, V, TAU, n_steps, substeps,
         if not math.isfinite(v @ v + q @ q):
             return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
     return n_steps + 1, None
+
+
+def _saturation_limit(plant):
+    """Return the effort limits to clip to, inf where none is stated."""
+    limit = plant.effort_limit
+    # URDF exporters write effort="0" for "no limit given"; a zero limit
+    # would hold the joint torque at zero.
+    return np.where(np.isfinite(limit) & (limit > 0), limit, np.inf)
 
 
 def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):

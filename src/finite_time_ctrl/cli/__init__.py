@@ -12,8 +12,10 @@ import sys
 
 from ..exceptions import FiniteTimeCtrlError
 from . import paper as _paper
+from . import robots as _robots
+from . import track as _track
 
-_SUBCOMMANDS = (_paper,)
+_SUBCOMMANDS = (_paper, _robots, _track)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

@@ -2,5 +2,17 @@
 
 from .base import Reference, Trajectory
 from .paper import PaperTrajectory
+from .quintic import Quintic
+from .sampled import SampledTrajectory
+from .sinusoid import Sinusoid
+from .spline import Spline
 
-__all__ = ["PaperTrajectory", "Reference", "Trajectory"]
+__all__ = [
+    "PaperTrajectory",
+    "Quintic",
+    "Reference",
+    "SampledTrajectory",
+    "Sinusoid",
+    "Spline",
+    "Trajectory",
+]

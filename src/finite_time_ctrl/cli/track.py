@@ -1,0 +1,307 @@
+"""``ftc track``: one controller tracking a trajectory on any robot."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+CONTROLLERS = ("fidc", "idc", "ctsm", "cfpd")
+TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
+
+#: Default gains. FIDC, IDC and CTSM act through M(q) (acceleration units,
+#: the same on every joint: the paper's joint-1 values of Section 5);
+#: CFPD+ is a torque-level PD, so its Kp, Kd are these values scaled per
+#: joint by the diagonal of M(q0).
+DEFAULT_GAINS = {
+    "fidc": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5},
+    "idc": {"Kp": 50.0, "Kd": 25.0},
+    "ctsm": {"beta": 0.5, "gamma": 1.5, "k1": 25.0, "k2": 20.0, "r": 0.2},
+    "cfpd": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5},
+}
+_GAIN_OPTIONS = ("Kp", "Kd", "a1", "a2", "beta", "gamma", "k1", "k2", "r")
+
+_HELP = """\
+default gains (per joint, overridable by --gains FILE, then by options):
+  fidc  Kp=50 Kd=25 a1=0.5 (a2 = 2 a1/(1+a1)), acceleration units
+  idc   Kp=50 Kd=25
+  ctsm  beta=0.5 gamma=1.5 k1=25 k2=20 r=0.2
+  cfpd  Kp=50 M_ii(q0), Kd=25 M_ii(q0), a1=0.5: CFPD+ is a torque-level
+        PD, so the gains are scaled per joint by the diagonal of M(q0)
+A gain is a number (all joints) or a comma list of nv numbers. A gains
+file is TOML or JSON, e.g. {"Kp": [80, 80, 40], "Kd": 30, "a1": 0.6}.
+The reference q_d(t) is an offset about the centre configuration (the
+neutral one unless --center is given); the robot starts at q_d(0) moved
+by --initial-offset on every joint.
+"""
+
+
+def add_parser(sub) -> None:
+    """Register ``ftc track``."""
+    import argparse
+
+    p = sub.add_parser(
+        "track",
+        help="track a trajectory on any robot with one controller",
+        description=(
+            "Simulate a sampled-data tracking loop on a robot given by "
+            "name (ftc robots) or URDF path; write metrics.json (same "
+            "per-joint layout as ftc paper), errors.png, torques.png and "
+            "rollout.npz to --out."
+        ),
+        epilog=_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("robot", help="robot name or URDF path")
+    p.add_argument("--package-dir", action="append", default=[],
+                   help="extra directory for package:// URIs (repeatable)")
+    p.add_argument("--lock", action="append", default=[], metavar="JOINT",
+                   help="lock a joint at its neutral value (repeatable)")
+    p.add_argument("--friction", type=float, default=None,
+                   help="viscous friction added on every joint [N m s/rad]")
+    p.add_argument("--controller", choices=CONTROLLERS, default="fidc")
+    p.add_argument("--gains", type=Path, default=None,
+                   help="TOML or JSON file of gains")
+    for name in _GAIN_OPTIONS:
+        p.add_argument(f"--{name.lower()}", dest=f"gain_{name}",
+                       default=None, metavar="X[,X...]",
+                       help=f"gain {name}")
+    p.add_argument("--trajectory", choices=TRAJECTORIES, default="sinusoid")
+    p.add_argument("--amplitude", default="0.3",
+                   help="sinusoid amplitude per joint [rad] (default 0.3)")
+    p.add_argument("--frequency", default="2.0",
+                   help="sinusoid frequency per joint [rad/s] (default 2)")
+    p.add_argument("--offset", default="0.5",
+                   help="quintic displacement per joint [rad] (default 0.5)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="quintic duration [s] (default: t-final / 2)")
+    p.add_argument("--file", type=Path, default=None,
+                   help="CSV/.npz of (t, q): samples for --trajectory file, "
+                        "waypoints for --trajectory spline")
+    p.add_argument("--center", default=None,
+                   help="centre configuration, nq comma-separated values")
+    p.add_argument("--initial-offset", type=float, default=0.1,
+                   help="initial position error on every joint [rad] "
+                        "(default 0.1)")
+    p.add_argument("--t-final", type=float, default=2.0,
+                   help="duration [s] (default 2)")
+    p.add_argument("--dt", type=float, default=1e-3,
+                   help="control period [s] (default 1e-3)")
+    p.add_argument("--substeps", type=int, default=None,
+                   help="RK4 steps per period (default: enough for the "
+                        "plant's damping to be integrated stably)")
+    p.add_argument("--saturate", action="store_true",
+                   help="clip torques to the URDF effort limits")
+    p.add_argument("--check-limits", choices=("off", "warn", "error"),
+                   default="warn",
+                   help="check the reference against position and velocity "
+                        "limits (default warn)")
+    p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--out", type=Path, default=Path("out/track"),
+                   help="output directory (default out/track)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run the rollout and write its outputs."""
+    import warnings
+
+    import numpy as np
+
+    from .. import metrics
+    from ..exceptions import LimitWarning
+    from ..loading import load_robot
+    from ..simulate import simulate
+
+    robot = load_robot(
+        args.robot,
+        package_dirs=args.package_dir,
+        locked_joints=args.lock,
+        viscous_friction=args.friction,
+    )
+    center, span = _center_and_span(robot)
+    trajectory = _trajectory(args, robot, center, span)
+    controller = _controller(args, robot, trajectory)
+    q_ref0 = trajectory(trajectory.t_start).q
+    offset = np.minimum(args.initial_offset, 0.25 * span)
+    q0 = robot.integrate(q_ref0, offset)
+    substeps = args.substeps or _stable_substeps(robot, q0, args.dt)
+    rate = robot.damping_rate(q0)
+    if rate * args.dt > 0.25:
+        print(
+            f"ftc track: warning: the URDF damping relaxes joint velocities "
+            f"at {rate:.3g} 1/s, faster than the control period dt="
+            f"{args.dt:g} s resolves (rate * dt = {rate * args.dt:.2g} > "
+            f"0.25); the held torque cannot compensate it and tracking "
+            f"degrades; try --dt {0.25 / rate:.2g}"
+        )
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", LimitWarning)
+        rollout = simulate(
+            robot, controller, trajectory, q0,
+            t_final=args.t_final, dt=args.dt, substeps=substeps,
+            throw=False, saturate=args.saturate,
+            check_limits=(
+                None if args.check_limits == "off" else args.check_limits
+            ),
+        )
+    for w in caught:
+        print(f"ftc track: warning: {w.message}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    name = type(controller).__name__
+    report = {
+        "controllers": {
+            name: {
+                "joints": metrics.joint_metrics(rollout),
+                "joint_names": robot.velocity_names,
+                "success": rollout.success,
+                "message": rollout.message,
+                "controller": repr(controller),
+            }
+        },
+        "robot": {"name": robot.name, "nq": robot.nq, "nv": robot.nv},
+        "trajectory": repr(trajectory),
+        "settings": {
+            "dt": args.dt, "t_final": args.t_final, "substeps": substeps,
+            "saturate": args.saturate,
+        },
+    }
+    (args.out / "metrics.json").write_text(json.dumps(report, indent=2))
+    rollout.save(args.out / "rollout.npz")
+    written = ["metrics.json", "rollout.npz"]
+    if not args.no_figures:
+        from ..tracking_figures import tracking_figures
+
+        written += [p.name for p in tracking_figures(rollout, args.out)]
+    final = np.abs(rollout.e[-1]).max() if len(rollout) else float("nan")
+    print(
+        f"{robot.name}: {name} over {rollout.t[-1]:.3g} s, dt={args.dt:g} s: "
+        f"{rollout.message}; final max |e| = {final:.3g}"
+    )
+    print(f"wrote {', '.join(written)} to {args.out}")
+    return 0 if rollout.success else 1
+
+
+def _center_and_span(robot):
+    """Return the default centre (mid-range) and each velocity's range.
+
+    Joints with finite position limits are centred in their range, the
+    others at their neutral value; the span is the range width per velocity
+    (inf without limits), used to keep default amplitudes inside it.
+    """
+    import numpy as np
+
+    from ..limits import position_limited_joints
+
+    center = robot.neutral()
+    span = np.full(robot.nv, np.inf)
+    model = robot.model
+    for name, k, lo, hi in position_limited_joints(robot):
+        center[k] = 0.5 * (lo + hi)
+        span[model.joints[model.getJointId(name)].idx_v] = hi - lo
+    return center, span
+
+
+def _stable_substeps(robot, q0, dt) -> int:
+    # RK4 is stable on the negative real axis for h * rate < 2.78; keep a
+    # margin and use h * rate <= 2.
+    rate = robot.damping_rate(q0)
+    return max(1, math.ceil(rate * dt / 2.0))
+
+
+def _floats(text, name):
+    from ..exceptions import GainError
+
+    try:
+        values = [float(x) for x in str(text).split(",") if x.strip()]
+    except ValueError:
+        raise GainError(
+            f"{name} must be a number or a comma-separated list of numbers; "
+            f"got {text!r}"
+        ) from None
+    if not values:
+        raise GainError(f"{name} is empty")
+    return values[0] if len(values) == 1 else values
+
+
+def _trajectory(args, robot, default_center, span):
+    import numpy as np
+
+    from ..exceptions import ShapeError, TrajectoryError
+    from ..trajectories import Quintic, SampledTrajectory, Sinusoid, Spline
+
+    center = default_center
+    if args.center is not None:
+        center = np.atleast_1d(_floats(args.center, "--center"))
+        if center.shape != (robot.nq,):
+            raise ShapeError(
+                f"--center has {center.size} values but the robot has "
+                f"nq={robot.nq}"
+            )
+    kind = args.trajectory
+    if kind in ("file", "spline"):
+        if args.file is None:
+            raise TrajectoryError(f"--trajectory {kind} needs --file PATH")
+        sampled = SampledTrajectory.from_file(robot, args.file)
+        if kind == "file":
+            return sampled
+        return Spline(robot, sampled.times, sampled.sample(sampled.times).q)
+    if kind == "quintic":
+        duration = args.duration or args.t_final / 2.0
+        offset = np.minimum(_floats(args.offset, "--offset"), 0.4 * span)
+        # Start below the centre so the motion stays inside the range.
+        start = robot.integrate(center, -0.5 * offset)
+        return Quintic(robot, start, offset=offset, duration=duration)
+    amplitude = np.minimum(_floats(args.amplitude, "--amplitude"), 0.4 * span)
+    return Sinusoid(
+        robot, amplitude, _floats(args.frequency, "--frequency"),
+        center=center,
+    )
+
+
+def _read_gains(path: Path) -> dict:
+    from ..exceptions import GainError
+
+    if not path.is_file():
+        raise FileNotFoundError(f"gains file not found: {path}")
+    text = path.read_text(encoding="utf-8")
+    try:
+        if path.suffix.lower() == ".toml":
+            import tomllib
+
+            data = tomllib.loads(text)
+        else:
+            data = json.loads(text)
+    except ValueError as err:  # JSONDecodeError, TOMLDecodeError
+        raise GainError(f"{path}: not valid {path.suffix[1:]}: {err}") from None
+    if not isinstance(data, dict):
+        raise GainError(f"{path}: expected a table of gains")
+    return data
+
+
+def _controller(args, robot, trajectory):
+    import numpy as np
+
+    from ..controllers import CFPDPlus, CTSM, FIDC, IDC
+    from ..exceptions import GainError
+
+    kind = args.controller
+    gains = dict(DEFAULT_GAINS[kind])
+    if kind == "cfpd":
+        m = np.diag(robot.mass_matrix(trajectory(trajectory.t_start).q))
+        gains["Kp"], gains["Kd"] = 50.0 * m, 25.0 * m
+    given = _read_gains(args.gains) if args.gains else {}
+    for name in _GAIN_OPTIONS:
+        value = getattr(args, f"gain_{name}")
+        if value is not None:
+            given[name] = _floats(value, f"--{name.lower()}")
+    valid = set(DEFAULT_GAINS[kind]) | ({"a2"} if "a1" in gains else set())
+    unknown = sorted(set(given) - valid)
+    if unknown:
+        raise GainError(
+            f"{', '.join(unknown)} not a gain of {kind}; its gains are "
+            f"{', '.join(sorted(valid))}"
+        )
+    gains.update(given)
+    cls = {"fidc": FIDC, "idc": IDC, "ctsm": CTSM, "cfpd": CFPDPlus}[kind]
+    return cls(robot, **gains)

@@ -1,0 +1,175 @@
+"""A trajectory read from ``(t, q)`` samples, in memory or from a file."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import ShapeError, TrajectoryError
+from ._cubic import cubic_evaluate, cubic_moments
+from ._offset import OffsetTrajectory, offsets_between
+from .spline import check_samples
+
+
+class SampledTrajectory(OffsetTrajectory):
+    r"""A reference interpolated through ``(t, q)`` samples.
+
+    Velocity and acceleration are the analytic derivatives of a natural
+    cubic spline through the samples (C2, zero acceleration at both ends),
+    not finite differences; the samples should be smooth, since the spline
+    passes through every one of them and so follows their noise.
+
+    Args:
+        robot: The robot.
+        t: Sample times, strictly increasing, shape (N,), N >= 2 [s].
+        q: Configurations, shape (N, nq); for a robot with continuous
+            joints also shape (N, nv) of joint angles, read as offsets
+            from the neutral configuration.
+
+    Raises:
+        ShapeError: If ``q`` has neither shape.
+        TrajectoryError: If times are not strictly increasing or a sample
+            is not finite.
+    """
+
+    def __init__(self, robot, t, q, *, _lines=None):
+        """Check the samples and fit the spline."""
+        t = np.asarray(t, dtype=float)
+        q = np.asarray(q, dtype=float)
+        if t.ndim != 1 or t.size < 2:
+            raise TrajectoryError(
+                f"t must be a 1-D array of at least 2 times; got shape "
+                f"{t.shape}"
+            )
+        widths = {robot.nq, robot.nv}
+        if q.ndim != 2 or q.shape[0] != t.size or q.shape[1] not in widths:
+            raise ShapeError(
+                f"q has shape {q.shape} but {t.size} samples of a robot "
+                f"with nq={robot.nq} need shape ({t.size}, {robot.nq})"
+                + (
+                    f" or ({t.size}, {robot.nv}) of joint angles"
+                    if robot.nq != robot.nv else ""
+                )
+            )
+        check_samples(t, q, "sample", _lines)
+        if q.shape[1] != robot.nq:  # angles of a non-Euclidean robot
+            q0 = robot.neutral()
+            q = np.array([pin.integrate(robot.model, q0, x) for x in q])
+        super().__init__(robot, q[0])
+        self.times = t
+        self._y = offsets_between(robot, q)
+        self._m = cubic_moments(t, self._y)
+        self.t_start, self.t_end = float(t[0]), float(t[-1])
+        self.source = None
+
+    @classmethod
+    def from_file(cls, robot, path) -> SampledTrajectory:
+        """Read samples from a CSV or ``.npz`` file.
+
+        A CSV has one sample per line, ``t, q_1, ..., q_n`` (n = nq, or nv
+        joint angles); an optional first line of column names and lines
+        starting with ``#`` are skipped. A ``.npz`` holds arrays ``t``
+        (N,) and ``q`` (N, n).
+
+        Args:
+            robot: The robot.
+            path: The file.
+
+        Raises:
+            FileNotFoundError: If the file does not exist.
+            TrajectoryError: If a line or array is malformed; the message
+                gives the file and line.
+            ShapeError: If ``q`` has the wrong number of columns.
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"trajectory file not found: {path}")
+        if path.suffix.lower() == ".npz":
+            t, q, lines = _read_npz(path)
+        else:
+            t, q, lines = _read_csv(path, {robot.nq, robot.nv})
+        try:
+            traj = cls(robot, t, q, _lines=lines)
+        except (TrajectoryError, ShapeError) as err:
+            raise type(err)(f"{path}: {err}") from None
+        traj.source = str(path)
+        return traj
+
+    def _offsets(self, t):
+        return cubic_evaluate(self.times, self._y, self._m, t)
+
+    def __repr__(self):
+        """Show the samples' span and origin."""
+        return (
+            f"SampledTrajectory(N={self.times.size}, "
+            f"t=[{self.t_start}, {self.t_end}], source={self.source!r})"
+        )
+
+
+def _read_npz(path):
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            missing = [k for k in ("t", "q") if k not in data.files]
+            if missing:
+                raise TrajectoryError(
+                    f"{path}: a trajectory .npz needs arrays t and q; "
+                    f"missing {', '.join(missing)} (has "
+                    f"{', '.join(data.files) or 'none'})"
+                )
+            t, q = np.asarray(data["t"], float), np.asarray(data["q"], float)
+    except (ValueError, OSError) as err:
+        raise TrajectoryError(f"{path}: not a readable .npz: {err}") from None
+    if q.ndim == 1:
+        q = q[:, None]
+    return t, q, None
+
+
+def _read_csv(path, widths):
+    rows, lines = [], []
+    with open(path, newline="", encoding="utf-8") as handle:
+        for number, row in enumerate(csv.reader(handle), start=1):
+            cells = [c.strip() for c in row]
+            if not cells or not any(cells) or cells[0].startswith("#"):
+                continue
+            try:
+                values = [float(c) for c in cells]
+            except ValueError:
+                if not rows and not lines:  # a header line
+                    lines.append(None)
+                    continue
+                bad = next(c for c in cells if not _is_float(c))
+                raise TrajectoryError(
+                    f"{path} line {number}: {bad!r} is not a number"
+                ) from None
+            n = len(values) - 1
+            if n not in widths:
+                want = " or ".join(str(w) for w in sorted(widths))
+                raise TrajectoryError(
+                    f"{path} line {number}: {len(values)} columns; expected "
+                    f"t then {want} joint values"
+                )
+            if rows and n != len(rows[0]) - 1:
+                raise TrajectoryError(
+                    f"{path} line {number}: {len(values)} columns, but the "
+                    f"first sample has {len(rows[0])}"
+                )
+            rows.append(values)
+            lines.append(number)
+    lines = [n for n in lines if n is not None]
+    if len(rows) < 2:
+        raise TrajectoryError(
+            f"{path}: needs at least 2 samples; found {len(rows)}"
+        )
+    data = np.array(rows)
+    return data[:, 0], data[:, 1:], lines
+
+
+def _is_float(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
