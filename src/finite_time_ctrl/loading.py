@@ -105,7 +105,7 @@ def load_robot(
             i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
             raise ModelError(
                 f"viscous_friction must be finite and >= 0 [N m s/rad]; got "
-                f"viscous_friction[{i}]={f[i]!r}"
+                f"viscous_friction[{i}]={float(f[i])!r}"
             )
         damping = damping + f
     return Robot(
