@@ -268,7 +268,9 @@ class Robot:
         """Return ``q`` moved along the tangent vector ``dv``, shape (nq,)."""
         if self.is_euclidean:
             return q + dv
-        return pin.integrate(self.model, q, dv)
+        return pin.integrate(
+            self.model, np.asarray(q, dtype=float), np.asarray(dv, dtype=float)
+        )
 
     # ------------------------------------------------------------------
     def _q(self, q) -> np.ndarray:

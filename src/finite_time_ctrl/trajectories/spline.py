@@ -89,5 +89,6 @@ def check_samples(times, values, what, lines=None):
         if k and times[k] <= times[k - 1]:
             raise TrajectoryError(
                 f"{what} times must be strictly increasing; {what} {k}"
-                f"{where(k)} has t={times[k]!r} after t={times[k - 1]!r}"
+                f"{where(k)} has t={float(times[k])!r} after "
+                f"t={float(times[k - 1])!r}"
             )
