@@ -231,7 +231,7 @@ class Robot:
         return np.linalg.solve(L.T, np.linalg.solve(L, tau - h))
 
     def damping_rate(self, q=None) -> float:
-        r"""Return the fastest decay rate of the damping, :math:`\lambda` [1/s].
+        r"""Return the fastest relaxation rate of the damping [1/s].
 
         The largest eigenvalue of :math:`M(q)^{-1} D`: under a held
         torque the joint velocities relax at this rate. A sampled-data loop

@@ -220,7 +220,7 @@ def _check_inertial(where, mass, inertia, strict):
 
 
 def inertia_violation(inertia) -> str:
-    """Return why a 3x3 rotational inertia is not physical, or ``""``.
+    r"""Return why a 3x3 rotational inertia is not physical, or ``""``.
 
     Physical means symmetric positive semi-definite with principal moments
     satisfying the triangle inequality :math:`I_1 + I_2 \\ge I_3`, each to

@@ -68,7 +68,8 @@ def test_zero_effort_limit_means_unlimited():
 def test_reference_outside_position_limits(paper_arm):
     # paper_2dof's joints are limited to [-pi, pi].
     traj = Quintic(paper_arm, [0.0, 0.0], offset=[3.5, 0.0], duration=1.0)
-    with pytest.raises(TrajectoryError, match=r"joint 'joint1': q_d=3\.14\d* at t=0\.7\d* s is outside"):
+    first = r"joint 'joint1': q_d=3\.14\d* at t=0\.7\d* s is outside"
+    with pytest.raises(TrajectoryError, match=first):
         ftc.check_limits(paper_arm, traj)
     with pytest.warns(LimitWarning, match="position limits"):
         found = ftc.check_limits(paper_arm, traj, on_violation="warn")

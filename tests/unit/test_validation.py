@@ -58,7 +58,9 @@ def test_the_template_itself_is_valid(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "changes, pattern", [c[1:] for c in MALFORMED], ids=[c[0] for c in MALFORMED]
+    "changes, pattern",
+    [c[1:] for c in MALFORMED],
+    ids=[c[0] for c in MALFORMED],
 )
 def test_malformed_urdf_is_rejected_naming_the_culprit(
     tmp_path, changes, pattern

@@ -273,7 +273,9 @@ def _read_gains(path: Path) -> dict:
         else:
             data = json.loads(text)
     except ValueError as err:  # JSONDecodeError, TOMLDecodeError
-        raise GainError(f"{path}: not valid {path.suffix[1:]}: {err}") from None
+        raise GainError(
+            f"{path}: not valid {path.suffix[1:]}: {err}"
+        ) from None
     if not isinstance(data, dict):
         raise GainError(f"{path}: expected a table of gains")
     return data
@@ -282,7 +284,7 @@ def _read_gains(path: Path) -> dict:
 def _controller(args, robot, trajectory):
     import numpy as np
 
-    from ..controllers import CFPDPlus, CTSM, FIDC, IDC
+    from ..controllers import CTSM, FIDC, IDC, CFPDPlus
     from ..exceptions import GainError
 
     kind = args.controller

@@ -1,4 +1,4 @@
-"""Trajectories stated as tangent offsets about a base configuration.
+r"""Trajectories stated as tangent offsets about a base configuration.
 
 A reference for any fixed-base robot is written as an offset
 :math:`\\delta(t) \\in \\mathbb{R}^{nv}` about a base configuration
