@@ -31,8 +31,10 @@ default gains (per joint, overridable by --gains FILE, then by options):
 A gain is a number (all joints) or a comma list of nv numbers. A gains
 file is TOML or JSON, e.g. {"Kp": [80, 80, 40], "Kd": 30, "a1": 0.6}.
 The reference q_d(t) is an offset about the centre configuration (the
-neutral one unless --center is given); the robot starts at q_d(0) moved
-by --initial-offset on every joint.
+middle of each limited joint's range, neutral for the others, unless
+--center is given), with amplitudes capped at 0.4 of each range; the
+robot starts at q_d(0) moved by --initial-offset on every joint (capped
+at 0.25 of the range). Continuous joints: see docs/robots.md.
 """
 
 
@@ -267,9 +269,7 @@ def _read_gains(path: Path) -> dict:
     text = path.read_text(encoding="utf-8")
     try:
         if path.suffix.lower() == ".toml":
-            import tomllib
-
-            data = tomllib.loads(text)
+            data = _toml().loads(text)
         else:
             data = json.loads(text)
     except ValueError as err:  # JSONDecodeError, TOMLDecodeError
@@ -279,6 +279,20 @@ def _read_gains(path: Path) -> dict:
     if not isinstance(data, dict):
         raise GainError(f"{path}: expected a table of gains")
     return data
+
+
+def _toml():
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        try:
+            import tomli as tomllib
+        except ImportError:
+            raise ImportError(
+                "reading a TOML gains file needs Python >= 3.11 or "
+                "'pip install tomli'; or write the gains as JSON"
+            ) from None
+    return tomllib
 
 
 def _controller(args, robot, trajectory):
