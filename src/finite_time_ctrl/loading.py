@@ -147,12 +147,16 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
             f"{path}: not a valid URDF ({type(err).__name__}: {err})"
         ) from err
     check_urdf(path, urdf.robot, strict=strict)
+    failure = None
     with _captured_stderr() as log:
         try:
             model = pin.buildModelFromUrdf(str(path), mimic=True)
         except (RuntimeError, ValueError) as err:
-            detail = _first_error(log) or str(err)
-            raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
+            failure = err
+    if failure is not None:
+        # The log is complete only once stderr is restored.
+        detail = _first_error(log) or str(failure)
+        raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
     return model
 
 

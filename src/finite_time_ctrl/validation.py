@@ -48,6 +48,13 @@ _NUMERIC = {
 }
 
 
+_REQUIRED = {
+    "mass": ("value",),
+    "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+}
+_VECTORS = {"origin": ("xyz", "rpy"), "axis": ("xyz",)}
+
+
 def _report(message: str, strict: bool) -> None:
     if strict:
         raise ModelError(message)
@@ -79,22 +86,121 @@ def parse_urdf_xml(path: Path) -> ET.Element:
         raise ModelError(
             f"{path}: the root element must be <robot>; got <{root.tag}>"
         )
+    _check_structure(path, root)
     for kind in ("link", "joint"):
         for el in root.iter(kind):
-            owner = f"{kind} {el.get('name')!r}"
+            owner = f"{path}: {kind} {el.get('name')!r}"
             for child in el.iter():
-                for attr in _NUMERIC.get(child.tag, ()):
-                    text = child.get(attr)
-                    if text is None:
-                        continue
-                    try:
-                        float(text)
-                    except ValueError:
-                        raise ModelError(
-                            f"{path}: {owner}: <{child.tag} {attr}="
-                            f"{text!r}> is not a number"
-                        ) from None
+                _check_numbers(owner, child)
     return root
+
+
+def _check_numbers(owner, el):
+    """Check the numeric attributes of one element of a link or joint."""
+    for attr in _REQUIRED.get(el.tag, ()):
+        if el.get(attr) is None:
+            raise ModelError(
+                f"{owner}: <{el.tag}> lacks the required attribute {attr!r}"
+            )
+    for attr in _NUMERIC.get(el.tag, ()):
+        text = el.get(attr)
+        if text is None:
+            continue
+        try:
+            float(text)
+        except ValueError:
+            raise ModelError(
+                f"{owner}: <{el.tag} {attr}={text!r}> is not a number"
+            ) from None
+    for attr in _VECTORS.get(el.tag, ()):
+        text = el.get(attr)
+        if text is None:
+            continue
+        parts = text.split()
+        try:
+            [float(x) for x in parts]
+        except ValueError:
+            parts = []
+        if len(parts) != 3:
+            raise ModelError(
+                f"{owner}: <{el.tag} {attr}={text!r}> must be three numbers"
+            )
+
+
+def _check_structure(path, root):
+    """Names, references and the tree shape required by the URDF format."""
+    if not root.get("name"):
+        raise ModelError(f"{path}: <robot> has no name attribute")
+    links = []
+    for el in root.findall("link"):
+        if not el.get("name"):
+            raise ModelError(f"{path}: a <link> has no name attribute")
+        links.append(el.get("name"))
+    seen = set()
+    for name in links:
+        if name in seen:
+            raise ModelError(f"{path}: link {name!r} is defined twice")
+        seen.add(name)
+    parent_of = {}
+    joint_names = set()
+    for el in root.findall("joint"):
+        name = el.get("name")
+        if not name:
+            raise ModelError(f"{path}: a <joint> has no name attribute")
+        if name in joint_names:
+            raise ModelError(f"{path}: joint {name!r} is defined twice")
+        joint_names.add(name)
+        jtype = el.get("type")
+        if jtype is None:
+            raise ModelError(f"{path}: joint {name!r} has no type attribute")
+        ends = {}
+        for end in ("parent", "child"):
+            tag = el.find(end)
+            if tag is None or not tag.get("link"):
+                raise ModelError(
+                    f"{path}: joint {name!r} has no <{end} link=...> element"
+                )
+            ends[end] = tag.get("link")
+            if ends[end] not in seen:
+                raise ModelError(
+                    f"{path}: joint {name!r}: its {end} link {ends[end]!r} "
+                    f"is not defined in the file"
+                )
+        if jtype in ("revolute", "prismatic") and el.find("limit") is None:
+            raise ModelError(
+                f"{path}: joint {name!r} is {jtype} but has no <limit>; the "
+                f"URDF format requires one (effort, velocity, lower, upper)"
+            )
+        child = ends["child"]
+        if child in parent_of:
+            raise ModelError(
+                f"{path}: link {child!r} is the child of two joints, "
+                f"{parent_of[child][0]!r} and {name!r}; a URDF is a tree"
+            )
+        parent_of[child] = (name, ends["parent"])
+    roots = [name for name in links if name not in parent_of]
+    if len(roots) != 1:
+        what = ", ".join(repr(r) for r in roots) if roots else "none"
+        raise ModelError(
+            f"{path}: a URDF tree has exactly one root link (a link that is "
+            f"no joint's child); found {what}"
+            + ("" if roots else ": the joints form a cycle")
+        )
+    children = {}
+    for child, (_, parent) in parent_of.items():
+        children.setdefault(parent, []).append(child)
+    reached, stack = set(), [roots[0]]
+    while stack:
+        link = stack.pop()
+        reached.add(link)
+        stack.extend(children.get(link, ()))
+    lost = [name for name in links if name not in reached]
+    if lost:
+        raise ModelError(
+            f"{path}: links {', '.join(repr(n) for n in lost)} are not "
+            f"connected to the root link {roots[0]!r}: their joints form a "
+            f"cycle"
+        )
 
 
 def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
@@ -287,6 +393,11 @@ def check_model(model: pin.Model, *, strict: bool = True, seed: int = 0):
     Raises:
         ModelError: On the first failed check.
     """
+    if model.nv == 0:
+        raise ModelError(
+            "the model has no moving joint (nv=0): there is nothing to "
+            "control"
+        )
     for i in range(1, model.njoints):
         inertia = model.inertias[i]
         where = f"the body moved by joint {model.names[i]!r}"

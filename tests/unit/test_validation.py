@@ -51,6 +51,35 @@ MALFORMED = [
      r"joint 'rotor_joint' mimics 'wrist', which is not a joint"),
 ]
 
+# Edits of the valid arm's text that the knobs above cannot express.
+_ARM = arm_urdf()
+EDITED = [
+    ("robot without name", _ARM.replace('<robot name="arm">', "<robot>"),
+     r"<robot> has no name attribute"),
+    ("link defined twice", _ARM.replace('<link name="fore">',
+                                        '<link name="upper">'),
+     r"link 'upper' is defined twice"),
+    ("joint without child", _ARM.replace('<child link="fore"/>', ""),
+     r"joint 'elbow' has no <child link=\.\.\.> element"),
+    ("link with two parents", _ARM.replace(
+        '<parent link="upper"/><child link="fore"/>',
+        '<parent link="base"/><child link="upper"/>'),
+     r"link 'upper' is the child of two joints, 'shoulder' and 'elbow'"),
+    ("cycle", _ARM.replace('<parent link="base"/><child link="upper"/>',
+                           '<parent link="fore"/><child link="upper"/>'),
+     r"links 'upper', 'fore' are not connected to the root link 'base'"),
+    ("revolute without limit", _ARM.replace(
+        '<limit lower="-2.5" upper="2.5" effort="20" velocity="3"/>\n  </joint>',
+        "</joint>"),
+     r"joint 'elbow' is revolute but has no <limit>"),
+    ("inertia lacks izz", _ARM.replace('iyz="0" izz="0.02"/>',
+                                       'iyz="0"/>', 1),
+     r"link 'upper': <inertia> lacks the required attribute 'izz'"),
+    ("origin of two numbers", _ARM.replace('<origin xyz="0 0 -0.5"/>',
+                                           '<origin xyz="0 -0.5"/>'),
+     r"joint 'elbow': <origin xyz='0 -0.5'> must be three numbers"),
+]
+
 
 def test_the_template_itself_is_valid(tmp_path):
     robot = ftc.load_robot(write(tmp_path, arm_urdf()))
@@ -72,15 +101,28 @@ def test_malformed_urdf_is_rejected_naming_the_culprit(
     assert "\n" not in str(info.value)
 
 
+@pytest.mark.parametrize(
+    "text, pattern",
+    [c[1:] for c in EDITED],
+    ids=[c[0] for c in EDITED],
+)
+def test_structurally_broken_urdf_is_rejected(tmp_path, text, pattern):
+    assert text != _ARM  # the edit applied
+    with pytest.raises(ModelError, match=pattern):
+        ftc.load_robot(write(tmp_path, text))
+
+
 def test_each_malformed_case_has_its_own_message(tmp_path):
     messages = set()
-    for name, changes, _ in MALFORMED:
-        path = write(tmp_path, arm_urdf(**changes), f"{len(messages)}.urdf")
+    texts = [arm_urdf(**c) for _, c, _ in MALFORMED]
+    texts += [text for _, text, _ in EDITED]
+    for text in texts:
+        path = write(tmp_path, text, f"{len(messages)}.urdf")
         with pytest.raises(ModelError) as info:
             ftc.load_robot(path)
         text = str(info.value).replace(str(path), "").replace(path.name, "")
         messages.add(text)
-    assert len(messages) == len(MALFORMED)
+    assert len(messages) == len(MALFORMED) + len(EDITED)
 
 
 def test_malformed_xml_gives_line_and_column(tmp_path):
@@ -95,6 +137,23 @@ def test_malformed_xml_prints_nothing_from_cpp(tmp_path, capfd):
         ftc.load_robot(path)
     out, err = capfd.readouterr()
     assert "urdfdom" not in err and "Error:" not in err
+
+
+def test_cpp_diagnostics_are_captured_not_printed(capfd):
+    import os
+
+    from finite_time_ctrl.loading import _captured_stderr, _first_error
+
+    with _captured_stderr() as log:
+        os.write(2, b"Error:   Joint [j] is broken\n   at line 1\n")
+    assert _first_error(log) == "Joint [j] is broken"
+    assert "broken" not in capfd.readouterr().err
+
+
+def test_model_without_moving_joint_is_rejected(tmp_path):
+    text = _ARM.replace('type="revolute"', 'type="fixed"')
+    with pytest.raises(ModelError, match=r"no moving joint \(nv=0\)"):
+        ftc.load_robot(write(tmp_path, text))
 
 
 def test_missing_file_is_robot_not_found(tmp_path):
