@@ -69,7 +69,8 @@ EDITED = [
                            '<parent link="fore"/><child link="upper"/>'),
      r"links 'upper', 'fore' are not connected to the root link 'base'"),
     ("revolute without limit", _ARM.replace(
-        '<limit lower="-2.5" upper="2.5" effort="20" velocity="3"/>\n  </joint>',
+        '<limit lower="-2.5" upper="2.5" effort="20" velocity="3"/>'
+        "\n  </joint>",
         "</joint>"),
      r"joint 'elbow' is revolute but has no <limit>"),
     ("inertia lacks izz", _ARM.replace('iyz="0" izz="0.02"/>',
