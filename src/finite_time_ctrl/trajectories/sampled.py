@@ -70,9 +70,9 @@ class SampledTrajectory(OffsetTrajectory):
         """Read samples from a CSV or ``.npz`` file.
 
         A CSV has one sample per line, ``t, q_1, ..., q_n`` (n = nq, or nv
-        joint angles); an optional first line of column names and lines
-        starting with ``#`` are skipped. A ``.npz`` holds arrays ``t``
-        (N,) and ``q`` (N, n).
+        joint angles); an optional first line of column names (no number
+        in it), blank lines and lines starting with ``#`` are skipped. A
+        ``.npz`` holds arrays ``t`` (N,) and ``q`` (N, n).
 
         Args:
             robot: The robot.
@@ -129,6 +129,7 @@ def _read_npz(path):
 
 def _read_csv(path, widths):
     rows, lines = [], []
+    header_seen = False
     with open(path, newline="", encoding="utf-8") as handle:
         for number, row in enumerate(csv.reader(handle), start=1):
             cells = [c.strip() for c in row]
@@ -137,8 +138,11 @@ def _read_csv(path, widths):
             try:
                 values = [float(c) for c in cells]
             except ValueError:
-                if not rows and not lines:  # a header line
-                    lines.append(None)
+                # A header is the first line, with no number in it.
+                if not rows and not header_seen and not any(
+                    _is_float(c) for c in cells
+                ):
+                    header_seen = True
                     continue
                 bad = next(c for c in cells if not _is_float(c))
                 raise TrajectoryError(
@@ -158,7 +162,6 @@ def _read_csv(path, widths):
                 )
             rows.append(values)
             lines.append(number)
-    lines = [n for n in lines if n is not None]
     if len(rows) < 2:
         raise TrajectoryError(
             f"{path}: needs at least 2 samples; found {len(rows)}"

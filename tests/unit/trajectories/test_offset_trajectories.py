@@ -146,12 +146,15 @@ def test_sampled_from_csv_and_npz(tmp_path, paper_arm):
     "body, pattern",
     [
         ("t,q1,q2\n0,0,0\n0.1,0,x\n", r"line 3: 'x' is not a number"),
+        # A typo on the first line is not taken for a header.
+        ("0,0,x\n0.1,0,0\n0.2,0,0\n", r"line 1: 'x' is not a number"),
         ("0,0,0\n0.1,0\n", r"line 2: 2 columns; expected t then 2"),
         ("0,0,0\n0.1,0,0\n0.1,1,1\n", r"sample 2 \(line 3\) has t=0.1"),
         ("0,0,0\n0.1,nan,0\n", r"sample 1 \(line 2\) is not finite"),
         ("0,0,0\n", r"needs at least 2 samples; found 1"),
     ],
-    ids=["not a number", "columns", "time order", "nan", "one sample"],
+    ids=["not a number", "first line typo", "columns", "time order", "nan",
+         "one sample"],
 )
 def test_csv_errors_name_the_line(tmp_path, paper_arm, body, pattern):
     path = tmp_path / "bad.csv"
