@@ -1,43 +1,16 @@
-r"""Physics checks of a robot description before it is used.
-
-Neither Pinocchio nor yourdfpy checks the physics of a URDF: Pinocchio
-accepts a negative mass (its mass matrix then reaches about -1e77), an
-inertia that breaks the triangle inequality, a zero joint axis or a moving
-link without ``<inertial>`` (a singular :math:`M(q)`, NaN from ABA), and
-silently drops an ``<inertial>`` whose mass is not a number. The checks
-here run on the XML (:func:`check_urdf`) and on the Pinocchio model
-(:func:`check_model`); each failure names the link or joint, the rule and
-the value received. The rules and their tolerances are listed in
-``docs/robots.md``.
-"""
+"""Checks of a URDF's XML, structure, links and joints (before Pinocchio)."""
 
 from __future__ import annotations
 
 import math
-import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
-from .exceptions import ModelError, ModelWarning
-
-#: URDF joint types (the URDF specification).
-JOINT_TYPES = (
-    "revolute", "continuous", "prismatic", "fixed", "floating", "planar"
-)
-#: Allowed deviation of a joint axis norm from 1: a file that rounds a
-#: unit axis to 4 digits, e.g. (0, 0.7071, 0.7071), is off by 1e-5.
-AXIS_NORM_TOL = 1e-3
-#: Allowed violation of the triangle inequality or of positive
-#: semi-definiteness, relative to the inertia's trace: a file rounding its
-#: inertias to 5 significant digits is off by up to 5e-5 of the trace.
-INERTIA_REL_TOL = 1e-4
-#: Smallest eigenvalue of M(q) accepted, relative to its largest.
-MASS_MATRIX_REL_TOL = 1e-12
-#: Configurations at which M(q) is checked (plus the neutral one).
-N_MASS_MATRIX_SAMPLES = 8
+from ..exceptions import ModelError
+from ._rules import AXIS_NORM_TOL, JOINT_TYPES, inertia_violation
+from ._rules import report as _report
 
 _NUMERIC = {
     "mass": ("value",),
@@ -53,16 +26,6 @@ _REQUIRED = {
     "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
 }
 _VECTORS = {"origin": ("xyz", "rpy"), "axis": ("xyz",)}
-
-
-def _report(message: str, strict: bool) -> None:
-    if strict:
-        raise ModelError(message)
-    warnings.warn(
-        f"{message} (accepted because strict=False)", ModelWarning,
-        stacklevel=4,
-    )
-
 
 def parse_urdf_xml(path: Path) -> ET.Element:
     """Return the ``<robot>`` element of a URDF, strictly parsed.
@@ -323,164 +286,3 @@ def _check_inertial(where, mass, inertia, strict):
             f"mass has no rotational inertia (is the mass missing?)",
             strict,
         )
-
-
-def inertia_violation(inertia) -> str:
-    r"""Return why a 3x3 rotational inertia is not physical, or ``""``.
-
-    Physical means symmetric positive semi-definite with principal moments
-    satisfying the triangle inequality :math:`I_1 + I_2 \\ge I_3`, each to
-    :data:`INERTIA_REL_TOL` of the trace.
-
-    Args:
-        inertia: Rotational inertia about the centre of mass, (3, 3)
-            [kg m^2].
-    """
-    inertia = np.asarray(inertia, dtype=float)
-    scale = max(float(np.trace(inertia)), 0.0)
-    tol = INERTIA_REL_TOL * scale
-    ev = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
-    if ev[0] < -tol or (scale == 0.0 and ev[0] < 0):
-        return (
-            f"inertia has principal moments {ev.tolist()}; it must be "
-            f"positive semi-definite (every moment >= 0)"
-        )
-    if ev[0] + ev[1] < ev[2] - tol:
-        return (
-            f"inertia has principal moments {ev.tolist()}, which break the "
-            f"triangle inequality I1 + I2 >= I3 ({ev[0] + ev[1]:.6g} < "
-            f"{ev[2]:.6g})"
-        )
-    return ""
-
-
-def refuse_floating_base(model: pin.Model) -> None:
-    """Raise if the model's root joint moves the base freely.
-
-    Raises:
-        ModelError: If a joint is a free-flyer, planar or spherical root.
-    """
-    for i in range(1, model.njoints):
-        short = model.joints[i].shortname()
-        if short in (
-            "JointModelFreeFlyer", "JointModelPlanar"
-        ) or (short == "JointModelSpherical" and model.parents[i] == 0):
-            raise ModelError(
-                f"joint {model.names[i]!r} is a {short[10:]} joint: the "
-                f"controllers of finite_time_ctrl are for fixed-base "
-                f"manipulators. Build the model without a root joint (for a "
-                f"URDF, replace the 'floating' or 'planar' joint by a "
-                f"'fixed' one), or lock the base with "
-                f"pinocchio.buildReducedModel before calling load_robot"
-            )
-
-
-def check_model(model: pin.Model, *, strict: bool = True, seed: int = 0):
-    """Check the bodies of a Pinocchio model and M(q) at sampled points.
-
-    Every body inertia must be physical (:func:`inertia_violation`, mass
-    finite and >= 0), every joint with a velocity must move a body with
-    mass or inertia, and M(q) must be positive definite (smallest
-    eigenvalue above :data:`MASS_MATRIX_REL_TOL` of the largest) at the
-    neutral configuration and :data:`N_MASS_MATRIX_SAMPLES` seeded random
-    ones inside the position limits.
-
-    Args:
-        model: A fixed-base Pinocchio model.
-        strict: Raise if True, warn if False.
-        seed: Seed of the sampled configurations.
-
-    Raises:
-        ModelError: On the first failed check.
-    """
-    if model.nv == 0:
-        raise ModelError(
-            "the model has no moving joint (nv=0): there is nothing to "
-            "control"
-        )
-    for i in range(1, model.njoints):
-        inertia = model.inertias[i]
-        where = f"the body moved by joint {model.names[i]!r}"
-        if not math.isfinite(inertia.mass) or inertia.mass < 0:
-            _report(
-                f"{where} has mass {inertia.mass!r}; must be a finite "
-                f"number >= 0", strict,
-            )
-        message = inertia_violation(inertia.inertia)
-        if message:
-            _report(f"{where}: {message}", strict)
-    _check_moving_bodies(model, strict)
-    _check_mass_matrix(model, strict, seed)
-
-
-def _check_moving_bodies(model, strict):
-    # A joint whose subtree carries no mass and no inertia adds a zero
-    # row and column to M(q).
-    carried = np.zeros(model.njoints)
-    for i in range(model.njoints - 1, 0, -1):
-        inertia = model.inertias[i]
-        carried[i] += inertia.mass + float(np.trace(inertia.inertia))
-        carried[model.parents[i]] += carried[i]
-    for i in range(1, model.njoints):
-        if model.joints[i].nv > 0 and carried[i] == 0.0:
-            child = next(
-                (
-                    f.name for f in model.frames
-                    if f.parentJoint == i and f.type == pin.FrameType.BODY
-                ),
-                "?",
-            )
-            _report(
-                f"joint {model.names[i]!r} moves no mass and no inertia: "
-                f"is the <inertial> of link {child!r} missing? Its row of "
-                f"M(q) is zero, so M(q) is singular",
-                strict,
-            )
-
-
-def _sample_box(model):
-    lo = np.array(model.lowerPositionLimit, dtype=float)
-    hi = np.array(model.upperPositionLimit, dtype=float)
-    bad = ~(np.isfinite(lo) & np.isfinite(hi)) | (lo >= hi)
-    lo[bad], hi[bad] = -np.pi, np.pi
-    return lo, hi
-
-
-def _check_mass_matrix(model, strict, seed):
-    if model.nv == 0:
-        return
-    data = model.createData()
-    lo, hi = _sample_box(model)
-    rng = np.random.default_rng(seed)
-    configs = [pin.neutral(model)]
-    for _ in range(N_MASS_MATRIX_SAMPLES):
-        # Uniform in the box, then projected on the joints' manifolds
-        # (unit cos/sin for continuous joints).
-        q = pin.normalize(model, rng.uniform(lo, hi))
-        configs.append(q)
-    names = _velocity_names(model)
-    for q in configs:
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        if not np.all(np.isfinite(M)):
-            raise ModelError(f"M(q) is not finite at q={q.tolist()}")
-        ev, vec = np.linalg.eigh(M)
-        if ev[0] <= MASS_MATRIX_REL_TOL * max(ev[-1], 0.0):
-            j = int(np.argmax(np.abs(vec[:, 0])))
-            _report(
-                f"the mass matrix M(q) is not positive definite at "
-                f"q={np.round(q, 6).tolist()}: smallest eigenvalue "
-                f"{ev[0]:.6g} (largest {ev[-1]:.6g}), mostly along joint "
-                f"{names[j]!r}; check the masses and inertias beyond it",
-                strict,
-            )
-            return
-
-
-def _velocity_names(model) -> list[str]:
-    names = [""] * model.nv
-    for i in range(1, model.njoints):
-        joint = model.joints[i]
-        for k in range(joint.nv):
-            names[joint.idx_v + k] = model.names[i]
-    return names

@@ -1,0 +1,61 @@
+"""Shared rules and tolerances of the physics checks."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from ..exceptions import ModelError, ModelWarning
+
+#: URDF joint types (the URDF specification).
+JOINT_TYPES = (
+    "revolute", "continuous", "prismatic", "fixed", "floating", "planar"
+)
+#: Allowed deviation of a joint axis norm from 1: a file that rounds a
+#: unit axis to 4 digits, e.g. (0, 0.7071, 0.7071), is off by 1e-5.
+AXIS_NORM_TOL = 1e-3
+#: Allowed violation of the triangle inequality or of positive
+#: semi-definiteness, relative to the inertia's trace: a file rounding its
+#: inertias to 5 significant digits is off by up to 5e-5 of the trace.
+INERTIA_REL_TOL = 1e-4
+#: Smallest eigenvalue of M(q) accepted, relative to its largest.
+MASS_MATRIX_REL_TOL = 1e-12
+#: Configurations at which M(q) is checked (plus the neutral one).
+N_MASS_MATRIX_SAMPLES = 8
+
+def report(message: str, strict: bool) -> None:
+    if strict:
+        raise ModelError(message)
+    warnings.warn(
+        f"{message} (accepted because strict=False)", ModelWarning,
+        stacklevel=4,
+    )
+
+def inertia_violation(inertia) -> str:
+    r"""Return why a 3x3 rotational inertia is not physical, or ``""``.
+
+    Physical means symmetric positive semi-definite with principal moments
+    satisfying the triangle inequality :math:`I_1 + I_2 \\ge I_3`, each to
+    :data:`INERTIA_REL_TOL` of the trace.
+
+    Args:
+        inertia: Rotational inertia about the centre of mass, (3, 3)
+            [kg m^2].
+    """
+    inertia = np.asarray(inertia, dtype=float)
+    scale = max(float(np.trace(inertia)), 0.0)
+    tol = INERTIA_REL_TOL * scale
+    ev = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    if ev[0] < -tol or (scale == 0.0 and ev[0] < 0):
+        return (
+            f"inertia has principal moments {ev.tolist()}; it must be "
+            f"positive semi-definite (every moment >= 0)"
+        )
+    if ev[0] + ev[1] < ev[2] - tol:
+        return (
+            f"inertia has principal moments {ev.tolist()}, which break the "
+            f"triangle inequality I1 + I2 >= I3 ({ev[0] + ev[1]:.6g} < "
+            f"{ev[2]:.6g})"
+        )
+    return ""
