@@ -15,6 +15,7 @@ from .exceptions import (
     ShapeError,
     SimulationError,
     TrajectoryError,
+    ViewerError,
 )
 from .loading import load_robot
 from .robot import Robot
@@ -39,6 +40,7 @@ __all__ = [
     "ShapeError",
     "SimulationError",
     "TrajectoryError",
+    "ViewerError",
     "load_robot",
     "metrics",
     "sig",

@@ -44,3 +44,7 @@ class SimulationError(FiniteTimeCtrlError, RuntimeError):
         """Store the message and the partial rollout."""
         super().__init__(message)
         self.rollout = rollout
+
+
+class ViewerError(FiniteTimeCtrlError, OSError):
+    """The viewer could not serve or draw (e.g. every port tried in use)."""

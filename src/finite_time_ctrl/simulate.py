@@ -238,6 +238,8 @@ def _make_rollout(
         controller=type(controller).__name__,
         controller_repr=repr(controller),
         plant=plant.name,
+        plant_urdf=None if plant.urdf_path is None else str(plant.urdf_path),
+        plant_package_dirs=list(plant.package_dirs),
         trajectory=repr(trajectory),
         joint_names=plant.joint_names,
     )

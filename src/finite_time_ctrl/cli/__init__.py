@@ -12,8 +12,9 @@ import sys
 
 from ..exceptions import FiniteTimeCtrlError
 from . import paper as _paper
+from . import view as _view
 
-_SUBCOMMANDS = (_paper,)
+_SUBCOMMANDS = (_paper, _view)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,99 @@
+"""``ftc view``: watch saved rollouts live in a browser, or as an HTML page."""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    """Register ``ftc view``."""
+    p = sub.add_parser(
+        "view",
+        help="replay saved rollouts (.npz) in a browser",
+        description=(
+            "Replay rollouts saved by `ftc paper` or Rollout.save: live, "
+            "served on 127.0.0.1 until Ctrl-C, or written as a "
+            "self-contained HTML page with --html. Several rollouts play "
+            "side by side."
+        ),
+    )
+    p.add_argument("rollouts", nargs="+", type=Path, metavar="ROLLOUT.npz")
+    p.add_argument(
+        "--html", type=Path, metavar="FILE",
+        help="write a self-contained page to FILE instead of serving",
+    )
+    p.add_argument(
+        "--robot", metavar="NAME_OR_URDF",
+        help="the robot simulated (default: from the rollout's settings)",
+    )
+    p.add_argument(
+        "--package-dir", action="append", default=[], metavar="DIR",
+        help="directory searched for package:// meshes (repeatable)",
+    )
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="simulation seconds per second (default: 1)")
+    p.add_argument("--fps", type=float, default=30.0,
+                   help="frames drawn per second (default: 30)")
+    p.add_argument("--port", type=int, default=7000,
+                   help="first port tried; the next free one is used if "
+                   "it is taken (default: 7000)")
+    p.add_argument("--no-ghost", action="store_true",
+                   help="do not draw the translucent robot at q_d")
+    p.add_argument("--no-traces", action="store_true",
+                   help="do not draw the end-effector paths")
+    p.add_argument("--once", action="store_true",
+                   help="play once and exit instead of looping")
+    p.add_argument("--no-wait", action="store_true",
+                   help="start playing without waiting for a browser")
+    p.set_defaults(func=run)
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def run(args) -> int:
+    """Serve or write the replay."""
+    from ..rollout import Rollout
+    from ..viewer import MeshcatServer, export_html, play
+    from ..viewer.live import pace
+    from ..viewer.robots import robot_for_rollout
+
+    rollouts = {}
+    for path in args.rollouts:
+        r = Rollout.load(path)
+        label = path.stem
+        rollouts[label] = r
+    first = next(iter(rollouts.values()))
+    robot = robot_for_rollout(
+        first, args.robot, package_dirs=args.package_dir
+    )
+    ghost = not args.no_ghost
+    traces = not args.no_traces
+    if args.html:
+        out = export_html(
+            robot, rollouts, args.html, fps=args.fps, speed=args.speed,
+            ghost=ghost if args.no_ghost else "auto", traces=traces,
+        )
+        size = out.stat().st_size / 1e6
+        print(f"wrote {out} ({size:.2f} MB): open it in a browser")
+        return 0
+    # SIGTERM ends the replay the way Ctrl-C does: the server is closed on
+    # the way out.
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    with MeshcatServer(args.port) as server:
+        if server.port != args.port:
+            print(f"port {args.port} is in use; serving on {server.port}")
+        print(f"Open {server.url} in a browser (Ctrl-C to stop)",
+              flush=True)
+        layout = play(
+            robot, rollouts, server=server, speed=args.speed,
+            fps=args.fps, ghost=ghost, traces=traces,
+            wait_for_browser=0 if args.no_wait else None,
+        )
+        while not args.once:
+            time.sleep(1.0)  # hold the last pose a moment, then replay
+            pace(layout.n_frames, args.fps, layout.show_frame)
+    return 0

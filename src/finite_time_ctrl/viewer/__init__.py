@@ -1,0 +1,27 @@
+"""Watch rollouts in a browser: live meshcat streams and static HTML pages.
+
+Built on Pinocchio's ``MeshcatVisualizer``. :func:`play` streams a rollout
+to a meshcat page served on localhost, paced at real time (or ``speed``
+times it) with 30 to 60 frames per second drawn from the 1 kHz samples;
+:func:`export_html` writes a self-contained page that plays it from disk.
+Both draw the desired motion beside the actual one: a translucent ghost at
+``q_d`` and the end-effector paths.
+"""
+
+from ._scene import default_ee_frame, frame_indices, set_camera
+from .html import export_html
+from .live import default_server, play, show
+from .paper import export_paper_html
+from .server import MeshcatServer
+
+__all__ = [
+    "MeshcatServer",
+    "default_ee_frame",
+    "default_server",
+    "export_html",
+    "export_paper_html",
+    "frame_indices",
+    "play",
+    "set_camera",
+    "show",
+]

@@ -1,0 +1,208 @@
+"""Lay one or several rollouts out in a meshcat scene.
+
+Shared by the live stream and the HTML export: the actors (robot, ghost,
+traces) side by side along the screen's horizontal, and a camera that
+frames them all.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import ShapeError
+from ..robot import Robot
+from ..rollout import Rollout
+from . import _scene
+
+#: Pixel aspect ratio the camera is fitted for (a typical browser window).
+ASPECT = 16 / 9
+#: Gap between side-by-side robots, as a fraction of one robot's width.
+_GAP = 0.25
+#: Most points drawn per end-effector trace.
+_TRACE_POINTS = 2000
+
+
+def as_rollout_dict(rollouts) -> dict[str, Rollout]:
+    """Return ``rollouts`` as an ordered ``{label: Rollout}``.
+
+    Args:
+        rollouts: A :class:`Rollout`, a mapping of labels to rollouts, or a
+            sequence of rollouts (labelled by controller name).
+
+    Raises:
+        TypeError: If an item is not a :class:`Rollout`.
+        ValueError: If there is no rollout, or two share a label.
+    """
+    if isinstance(rollouts, Rollout):
+        items = [(rollouts.controller_name or "rollout", rollouts)]
+    elif isinstance(rollouts, Mapping):
+        items = [(str(k), v) for k, v in rollouts.items()]
+    else:
+        items = []
+        for r in rollouts:
+            items.append((getattr(r, "controller_name", "") or "rollout", r))
+    for label, r in items:
+        if not isinstance(r, Rollout):
+            raise TypeError(
+                f"rollouts must be Rollout objects; {label!r} is a "
+                f"{type(r).__name__}"
+            )
+    if not items:
+        raise ValueError("rollouts must hold at least one Rollout; got none")
+    labels = [label for label, _ in items]
+    dup = sorted({x for x in labels if labels.count(x) > 1})
+    if dup:
+        raise ValueError(
+            f"rollout labels must be unique; {', '.join(dup)} repeat: pass "
+            "a dict {label: rollout}"
+        )
+    return dict(items)
+
+
+def check_rollout(robot: Robot, label: str, rollout: Rollout) -> None:
+    """Check that ``rollout`` was made on a robot with ``robot``'s sizes.
+
+    Raises:
+        ShapeError: If the configuration arrays do not have nq columns.
+    """
+    for name in ("q", "q_d"):
+        arr = np.asarray(getattr(rollout, name))
+        if arr.ndim != 2 or arr.shape[1] != robot.nq or len(arr) == 0:
+            raise ShapeError(
+                f"rollout {label!r}: {name} has shape {arr.shape} but the "
+                f"robot {robot.name!r} has nq={robot.nq}; expected "
+                f"(N, {robot.nq}) with N >= 1. Is this rollout of another "
+                "robot? Pass the robot it was simulated on."
+            )
+    if len(rollout.t) != len(rollout.q):
+        raise ShapeError(
+            f"rollout {label!r}: t has {len(rollout.t)} samples but q has "
+            f"{len(rollout.q)}"
+        )
+
+
+@dataclass
+class Layout:
+    """Actors in a scene, the frames each one shows, and the camera.
+
+    Attributes:
+        actors: One per rollout, in order.
+        rollouts: The rollouts, in the same order.
+        frames: Per actor, the sample indices shown (see
+            :func:`~finite_time_ctrl.viewer.frame_indices`).
+        target: Camera target in world coordinates, shape (3,), [m]; the
+            scene is drawn shifted by ``-target``.
+        position: Camera position in world coordinates, shape (3,), [m].
+    """
+
+    actors: list
+    rollouts: list
+    frames: list
+    target: np.ndarray
+    position: np.ndarray
+
+    @property
+    def n_frames(self) -> int:
+        """Frames of the longest rollout."""
+        return max(len(f) for f in self.frames)
+
+    def show_frame(self, k: int) -> None:
+        """Display frame ``k`` of every actor (the last one if past it)."""
+        for actor, r, idx in zip(self.actors, self.rollouts, self.frames):
+            i = idx[min(k, len(idx) - 1)]
+            actor.display(r.q[i], r.q_d[i])
+
+
+def build(
+    vis,
+    robot: Robot,
+    rollouts,
+    *,
+    fps: float,
+    speed: float = 1.0,
+    ghost: bool = True,
+    traces: bool = True,
+    ee_frame: str | None = None,
+) -> Layout:
+    """Load every rollout's actor into ``vis`` and aim the camera.
+
+    Args:
+        vis: A ``meshcat.Visualizer`` on any window.
+        robot: The robot all rollouts were simulated on.
+        rollouts: See :func:`as_rollout_dict`.
+        fps: Frames per second shown, > 0.
+        speed: Simulation seconds per wall-clock second, > 0.
+        ghost: Draw a translucent robot at ``q_d``.
+        traces: Draw the end-effector paths, desired and actual.
+        ee_frame: Frame traced; see :func:`_scene.default_ee_frame`.
+
+    Raises:
+        ShapeError: If a rollout does not match the robot.
+        ModelError: If the robot cannot be drawn or ``ee_frame`` is
+            unknown.
+        ValueError: If ``fps`` or ``speed`` is invalid.
+    """
+    named = as_rollout_dict(rollouts)
+    for label, r in named.items():
+        check_rollout(robot, label, r)
+    frames = [_scene.frame_indices(r.t, fps, speed) for r in named.values()]
+    ee = ee_frame or _scene.default_ee_frame(robot)
+    # Frame one robot first: every point its geometry and tip reach.
+    clouds = []
+    for r, idx in zip(named.values(), frames):
+        clouds.append(_scene.frame_positions(robot, r.q[idx], ee))
+        clouds.append(_scene.frame_positions(robot, r.q_d[idx], ee))
+    clouds.append(_joint_origins(robot, named.values()))
+    cloud = np.vstack(clouds)
+    target, position = _scene.fit_camera(cloud, ASPECT)
+    right = _scene.image_horizontal(target, position)
+    width = float(np.ptp(cloud @ right)) + 0.3
+    step = width * (1 + _GAP)
+    n = len(named)
+    offsets = [(i - (n - 1) / 2) * step * right for i in range(n)]
+    if n > 1:
+        everything = np.vstack([cloud + off for off in offsets])
+        target, position = _scene.fit_camera_along(
+            everything, position - target, ASPECT
+        )
+    # meshcat's camera aims at the world origin: move the scene so that
+    # the target is there.
+    offsets = [off - target for off in offsets]
+    view = position - target
+    shift = np.eye(4)
+    shift[:3, 3] = -target
+    vis["/Grid"].set_transform(shift)
+    vis["/Axes"].set_property("visible", False)
+    if abs(view[2]) < 0.3 * np.linalg.norm(view):
+        # Seen from the side, the floor grid is only a line across.
+        vis["/Grid"].set_property("visible", False)
+    actors = []
+    for (label, r), idx, off in zip(named.items(), frames, offsets):
+        actor = _scene.add_actor(
+            vis, robot, label, ghost=ghost, offset=off, ee_frame=ee
+        )
+        actor.display(r.q[idx[0]], r.q_d[idx[0]])
+        if traces:
+            # Denser than the frames (the transient is fast), at most
+            # _TRACE_POINTS points: 12 bytes each in the page.
+            every = max(1, len(r.q) // _TRACE_POINTS)
+            _scene.add_traces(actor, r.q[::every], r.q_d[::every])
+        actors.append(actor)
+    _scene.set_camera(vis, view)
+    return Layout(actors, list(named.values()), frames, target, position)
+
+
+def _joint_origins(robot: Robot, rollouts) -> np.ndarray:
+    """World positions of every joint over a few samples of each rollout."""
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pts = [np.zeros((1, 3))]
+    for r in rollouts:
+        for i in np.linspace(0, len(r.q) - 1, 25).astype(int):
+            pin.forwardKinematics(robot.model, data, r.q[i])
+            pts.append(np.array([M.translation for M in data.oMi]))
+    return np.vstack(pts)

@@ -1,0 +1,373 @@
+"""A rollout's scene: the robot, its ghost at q_d, traces and the camera.
+
+Both the live stream and the static HTML page draw the same scene; only the
+window the meshcat commands go to differs (a browser socket or a recorder).
+Everything here is geometry: which frames to show, where each geometry
+object is at each shown frame, where to put the camera.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import meshcat
+import meshcat.geometry as mg
+import numpy as np
+import pinocchio as pin
+from pinocchio.visualize import MeshcatVisualizer
+
+from ..exceptions import ModelError, ShapeError
+from ..robot import Robot
+
+#: RGBA of the translucent ghost drawn at the desired configuration.
+GHOST_RGBA = (0.92, 0.92, 0.98, 0.35)
+#: RGB of the end-effector traces (desired, actual), as 0xRRGGBB.
+DESIRED_TRACE_COLOR = 0xFFFFFF
+ACTUAL_TRACE_COLOR = 0xE8187A
+#: The camera's vertical field of view in meshcat's default camera [deg].
+_FOV_DEG = 75.0
+
+
+def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
+    """Return the sample indices to show at ``fps`` frames per second.
+
+    Frame ``k`` is shown at wall time ``k / fps`` and shows the sample
+    nearest to simulation time ``t[0] + k * speed / fps``; the last sample
+    is always shown, so the final pose is the one left on screen.
+
+    Args:
+        t: Sample times, shape (N,), increasing [s].
+        fps: Frames per second of the display, > 0.
+        speed: Simulation seconds per wall-clock second, > 0.
+
+    Returns:
+        Indices into ``t``, shape (F,), non-decreasing.
+
+    Raises:
+        ValueError: If ``fps`` or ``speed`` is not a finite positive
+            number, or ``t`` is empty.
+    """
+    t = np.asarray(t, dtype=float)
+    for name, value in (("fps", fps), ("speed", speed)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value)
+                and value > 0):
+            raise ValueError(
+                f"{name} must be a finite number > 0; got {name}={value!r}"
+            )
+    if t.ndim != 1 or t.size == 0:
+        raise ShapeError(
+            f"t must have shape (N,) with N >= 1; got shape {t.shape}"
+        )
+    duration = float(t[-1] - t[0])
+    n_frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
+    wanted = t[0] + np.arange(n_frames) * (speed / fps)
+    idx = np.searchsorted(t, wanted)
+    idx = np.clip(idx, 1, t.size - 1) if t.size > 1 else np.zeros_like(idx)
+    if t.size > 1:
+        # searchsorted gives the right neighbour; step back where the left
+        # one is nearer.
+        left_nearer = (wanted - t[idx - 1]) <= (t[idx] - wanted)
+        idx = np.where(left_nearer, idx - 1, idx)
+    if idx[-1] != t.size - 1:
+        idx = np.append(idx, t.size - 1)
+    return idx
+
+
+def visual_model(robot: Robot) -> pin.GeometryModel:
+    """Build the visual geometry of ``robot`` from its URDF.
+
+    Raises:
+        ModelError: If the robot has no URDF or its meshes cannot be found.
+    """
+    if robot.urdf_path is None:
+        raise ModelError(
+            f"robot {robot.name!r} has no URDF (urdf_path is None), so "
+            "there is no geometry to draw; build it with load_robot(path) "
+            "or Robot(model, urdf_path=..., package_dirs=...)"
+        )
+    try:
+        return pin.buildGeomFromUrdf(
+            robot.model,
+            str(robot.urdf_path),
+            pin.GeometryType.VISUAL,
+            package_dirs=list(robot.package_dirs),
+        )
+    except (RuntimeError, ValueError, OSError) as err:
+        raise ModelError(
+            f"cannot build the visual geometry of {robot.urdf_path}: {err}; "
+            "pass the directories holding package:// meshes as "
+            "package_dirs"
+        ) from err
+
+
+def default_ee_frame(robot: Robot) -> str:
+    """Name the frame traced as the end effector.
+
+    The body frame farthest from the world origin at the neutral
+    configuration: the tip of a serial arm (``tool`` on the paper's arm).
+    """
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    best, best_d = model.frames[0].name, -1.0
+    for i, frame in enumerate(model.frames):
+        if frame.type != pin.FrameType.BODY:
+            continue
+        d = float(np.linalg.norm(data.oMf[i].translation))
+        if d > best_d + 1e-12:
+            best, best_d = frame.name, d
+    return best
+
+
+def frame_positions(robot: Robot, qs, frame: str) -> np.ndarray:
+    """Return the world position of ``frame`` at each row of ``qs``.
+
+    Args:
+        robot: The robot.
+        qs: Configurations, shape (F, nq).
+        frame: A frame name of ``robot.model``.
+
+    Returns:
+        Positions, shape (F, 3), [m].
+
+    Raises:
+        ModelError: If ``frame`` is not a frame of the model.
+    """
+    model = robot.model
+    if not model.existFrame(frame):
+        names = ", ".join(f.name for f in model.frames)
+        raise ModelError(
+            f"ee_frame must name a frame of {robot.name!r} ({names}); "
+            f"got {frame!r}"
+        )
+    fid = model.getFrameId(frame)
+    data = model.createData()
+    out = np.empty((len(qs), 3))
+    for k, q in enumerate(qs):
+        pin.forwardKinematics(model, data, q)
+        out[k] = pin.updateFramePlacement(model, data, fid).translation
+    return out
+
+
+def placements(viz: MeshcatVisualizer, qs) -> tuple[np.ndarray, np.ndarray]:
+    """Return each visual object's pose at each configuration.
+
+    Args:
+        viz: A visualizer whose ``visual_model`` is drawn.
+        qs: Configurations, shape (F, nq).
+
+    Returns:
+        ``(positions, quaternions)`` of shapes (G, F, 3) and (G, F, 4),
+        quaternions as (x, y, z, w), the order three.js uses.
+    """
+    gm, gd = viz.visual_model, viz.visual_data
+    n_geom = len(gm.geometryObjects)
+    pos = np.empty((n_geom, len(qs), 3))
+    quat = np.empty((n_geom, len(qs), 4))
+    for k, q in enumerate(qs):
+        pin.forwardKinematics(viz.model, viz.data, q)
+        pin.updateGeometryPlacements(viz.model, viz.data, gm, gd)
+        for g in range(n_geom):
+            M = gd.oMg[g]
+            pos[g, k] = M.translation
+            quat[g, k] = pin.Quaternion(M.rotation).coeffs()
+    return pos, quat
+
+
+@dataclass
+class Actor:
+    """One robot drawn in the scene, with its ghost and traces.
+
+    Attributes:
+        label: Its name in the scene tree (a controller name, say).
+        robot: The robot.
+        viz: Pinocchio's visualizer of the actual motion.
+        ghost: The visualizer of the desired motion, or ``None``.
+        offset: Where its base is drawn, shape (3,), [m].
+        ee_frame: The frame whose path is traced.
+    """
+
+    label: str
+    robot: Robot
+    viz: MeshcatVisualizer
+    ghost: MeshcatVisualizer | None
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ee_frame: str = ""
+
+    @property
+    def root(self) -> str:
+        """The scene path of this actor, under meshcat's root."""
+        return self.label
+
+    def display(self, q, q_d=None) -> None:
+        """Show the robot at ``q`` and its ghost at ``q_d``."""
+        self.viz.display(q)
+        if self.ghost is not None and q_d is not None:
+            self.ghost.display(q_d)
+
+    def visualizers(self) -> list[MeshcatVisualizer]:
+        """Return the visualizers, the actual robot's first."""
+        return [self.viz] + ([self.ghost] if self.ghost else [])
+
+
+def _visualizer(robot, gm, vis, root, rgba):
+    viz = MeshcatVisualizer(robot.model, None, gm, copy_models=False)
+    viz.initViewer(viewer=vis)
+    if rgba is not None:
+        for obj in viz.visual_model.geometryObjects:
+            obj.overrideMaterial = True
+    viz.loadViewerModel(rootNodeName=root, visual_color=rgba)
+    return viz
+
+
+def add_actor(
+    vis: meshcat.Visualizer,
+    robot: Robot,
+    label: str,
+    *,
+    ghost: bool = True,
+    offset=(0.0, 0.0, 0.0),
+    ee_frame: str | None = None,
+) -> Actor:
+    """Load ``robot`` (and a ghost) into ``vis`` under ``label``.
+
+    Args:
+        vis: The meshcat visualizer (any window).
+        robot: The robot to draw.
+        label: Scene path of this actor.
+        ghost: Also draw a translucent copy for the desired motion.
+        offset: Base position in the scene, shape (3,), [m].
+        ee_frame: Frame to trace; :func:`default_ee_frame` if ``None``.
+
+    Raises:
+        ModelError: If the robot has no drawable geometry or ``ee_frame``
+            is not one of its frames.
+    """
+    offset = np.asarray(offset, dtype=float).reshape(3)
+    viz = _visualizer(robot, visual_model(robot), vis, f"{label}/robot", None)
+    ghost_viz = None
+    if ghost:
+        ghost_viz = _visualizer(
+            robot, visual_model(robot), vis, f"{label}/ghost",
+            list(GHOST_RGBA),
+        )
+    T = np.eye(4)
+    T[:3, 3] = offset
+    vis[label].set_transform(T)
+    ee = ee_frame or default_ee_frame(robot)
+    if not robot.model.existFrame(ee):
+        frame_positions(robot, np.empty((0, robot.nq)), ee)  # raises
+    return Actor(label, robot, viz, ghost_viz, offset, ee)
+
+
+def add_traces(actor: Actor, q, q_d, linewidth: float = 2.0) -> None:
+    """Draw the end-effector paths of ``q`` (actual) and ``q_d`` (desired).
+
+    Args:
+        actor: Whose traces.
+        q: Actual configurations, shape (F, nq).
+        q_d: Desired configurations, shape (F, nq).
+        linewidth: Line width [px] (WebGL may draw 1 px regardless).
+    """
+    vis = actor.viz.viewer
+    for name, qs, color in (
+        # The desired path last, so it stays visible where both coincide.
+        ("actual", q, ACTUAL_TRACE_COLOR),
+        ("desired", q_d, DESIRED_TRACE_COLOR),
+    ):
+        pts = frame_positions(actor.robot, qs, actor.ee_frame)
+        vis[f"{actor.label}/traces/{name}"].set_object(
+            mg.Line(
+                mg.PointsGeometry(pts.T.astype(np.float32)),
+                mg.LineBasicMaterial(color=color, linewidth=linewidth),
+            )
+        )
+
+
+def set_camera(vis: meshcat.Visualizer, position) -> None:
+    """Put meshcat's default camera at ``position``, looking at the origin.
+
+    meshcat 0.3.2 has no ``set_cam_target``/``set_cam_pos`` (Pinocchio's
+    ``setCameraTarget`` and ``setCameraPosition`` raise AttributeError on
+    it), so this uses the property paths of its browser client: the camera
+    object is ``/Cameras/default/rotated/<object>``, in a frame turned by
+    +90 deg about x (three.js is y-up), under ``/Cameras/default``. Its
+    orbit controls always aim at the world origin, so to look at another
+    point move the scene instead (as :func:`..._layout.build` does).
+
+    Args:
+        vis: The meshcat visualizer.
+        position: Camera position, shape (3,), [m].
+    """
+    d = np.asarray(position, dtype=float).reshape(3)
+    vis["/Cameras/default"].set_transform(np.eye(4))
+    # world = Rx(90 deg) @ local, so local = (d_x, d_z, -d_y).
+    local = [float(d[0]), float(d[2]), float(-d[1])]
+    vis["/Cameras/default/rotated/<object>"].set_property("position", local)
+
+
+def fit_camera(points, aspect: float = 16 / 9) -> tuple[np.ndarray, np.ndarray]:
+    """Choose a camera that frames ``points``.
+
+    A motion that stays in a plane (the paper's arm swings in x-z) is seen
+    face on, along the normal of that plane; anything else from a
+    three-quarter view. The distance fits the bounding sphere in the
+    vertical field of view (and in the horizontal one, for ``aspect``).
+
+    Args:
+        points: Points to frame, shape (P, 3), [m].
+        aspect: Width over height of the page.
+
+    Returns:
+        ``(target, position)``, each shape (3,), [m].
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    centred = pts - pts.mean(axis=0)
+    _, s, vt = np.linalg.svd(centred, full_matrices=False)
+    if s.size == 3 and s[2] < 0.05 * s[0]:
+        view = vt[2]
+        if view[1] > 0 or (abs(view[1]) < 1e-9 and view[0] > 0):
+            view = -view  # look from -y (or -x), the usual side view
+    else:
+        view = np.array([1.0, -1.0, 0.6])
+    return fit_camera_along(pts, view, aspect)
+
+
+def fit_camera_along(
+    points, view, aspect: float = 16 / 9
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frame ``points`` from the direction ``view`` (camera minus target).
+
+    The points' bounding box in the screen's axes fits both fields of view
+    with a 10 % margin on each side.
+
+    Args:
+        points: Points to frame, shape (P, 3), [m].
+        view: Direction from the target to the camera, shape (3,).
+        aspect: Width over height of the page.
+
+    Returns:
+        ``(target, position)``, each shape (3,), [m].
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    view = np.asarray(view, dtype=float)
+    view = view / np.linalg.norm(view)
+    right = image_horizontal(np.zeros(3), view)
+    up = np.cross(right, -view)
+    axes = np.stack([right, up, view])
+    local = pts @ axes.T
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    center = 0.5 * (lo + hi) @ axes
+    half_w, half_h, half_d = np.maximum(0.5 * (hi - lo), 0.1)
+    tan_v = math.tan(math.radians(_FOV_DEG) / 2)
+    dist = half_d + 1.2 * max(half_h / tan_v, half_w / (tan_v * aspect))
+    return center, center + dist * view
+
+
+def image_horizontal(target, position) -> np.ndarray:
+    """Return the world direction that points right on screen, shape (3,)."""
+    view = np.asarray(target, float) - np.asarray(position, float)
+    right = np.cross(view, [0.0, 0.0, 1.0])
+    if np.linalg.norm(right) < 1e-9:
+        right = np.array([1.0, 0.0, 0.0])
+    return right / np.linalg.norm(right)

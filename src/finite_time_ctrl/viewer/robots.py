@@ -1,0 +1,47 @@
+"""Find the robot a saved rollout was simulated on."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..exceptions import RobotNotFoundError
+from ..robot import Robot
+from ..rollout import Rollout
+
+
+def robot_for_rollout(rollout: Rollout, robot=None, *, package_dirs=()):
+    """Return the :class:`Robot` to draw ``rollout`` with.
+
+    Args:
+        rollout: A rollout, typically read by :meth:`Rollout.load`.
+        robot: A :class:`Robot`, a bundled robot name or a URDF path; if
+            omitted, the rollout's ``settings`` tell: its ``plant_urdf``
+            if that file exists, else its ``plant`` name if bundled.
+        package_dirs: Directories for ``package://`` meshes; the
+            rollout's ``plant_package_dirs`` are added.
+
+    Raises:
+        RobotNotFoundError: If the robot cannot be found; pass ``robot``.
+    """
+    from ..loading import load_robot
+
+    if isinstance(robot, Robot):
+        return robot
+    settings = rollout.settings
+    dirs = [*package_dirs, *settings.get("plant_package_dirs", ())]
+    if robot is not None:
+        return load_robot(robot, package_dirs=dirs)
+    urdf = settings.get("plant_urdf")
+    if urdf and Path(urdf).is_file():
+        return load_robot(urdf, package_dirs=dirs)
+    name = settings.get("plant")
+    try:
+        if name:
+            return load_robot(name, package_dirs=dirs)
+    except RobotNotFoundError:
+        pass
+    raise RobotNotFoundError(
+        f"cannot tell which robot this rollout was simulated on (plant="
+        f"{name!r}, plant_urdf={urdf!r}); pass it: --robot NAME_OR_URDF, "
+        "or robot= in Python"
+    )
