@@ -25,6 +25,12 @@ def add_parser(sub) -> None:
         "--no-figures", action="store_true",
         help="skip the PNG figures (no matplotlib needed)",
     )
+    p.add_argument(
+        "--html", type=Path, metavar="DIR",
+        help="also write pages that play the rollouts in a browser, from "
+        "disk: DIR/<controller>.html and DIR/all.html (all four side by "
+        "side)",
+    )
     p.set_defaults(func=run)
 
 
@@ -32,5 +38,17 @@ def run(args) -> int:
     """Run the paper's comparison and write its outputs."""
     from ..paper import run_paper
 
-    run_paper(args.out, figures=not args.no_figures, echo=print)
+    rollouts = run_paper(args.out, figures=not args.no_figures, echo=print)
+    if args.html is not None:
+        _write_pages(rollouts, args.out, args.html)
     return 0
+
+
+def _write_pages(rollouts, out, directory) -> None:
+    """Write the viewer pages of the paper's rollouts."""
+    from ..rollout import Rollout
+    from ..viewer import export_paper_html
+
+    if not rollouts:  # the rollouts saved in ``out`` instead
+        rollouts = {p.stem: Rollout.load(p) for p in sorted(out.glob("*.npz"))}
+    export_paper_html(rollouts, directory, echo=print)

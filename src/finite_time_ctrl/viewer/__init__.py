@@ -8,6 +8,7 @@ Both draw the desired motion beside the actual one: a translucent ghost at
 ``q_d`` and the end-effector paths.
 """
 
+from . import _meshcat  # noqa: F401  (first: see its docstring)
 from ._scene import default_ee_frame, frame_indices, set_camera
 from .html import export_html
 from .live import default_server, play, show

@@ -326,6 +326,11 @@ def fit_camera(points, aspect: float = 16 / 9) -> tuple[np.ndarray, np.ndarray]:
     _, s, vt = np.linalg.svd(centred, full_matrices=False)
     if s.size == 3 and s[2] < 0.05 * s[0]:
         view = vt[2]
+        axis = int(np.argmax(np.abs(view)))
+        if abs(view[axis]) > math.cos(math.radians(5)):
+            # Offsets across the plane (the rotor's 8 cm on the paper's
+            # arm) tilt the fitted normal a little: snap it to the axis.
+            view = np.eye(3)[axis] * np.sign(view[axis])
         if view[1] > 0 or (abs(view[1]) < 1e-9 and view[0] > 0):
             view = -view  # look from -y (or -x), the usual side view
     else:

@@ -15,13 +15,13 @@ from __future__ import annotations
 import asyncio
 import atexit
 import errno
+import socket
 import threading
 from pathlib import Path
 
 import meshcat
 import tornado.httpserver
 import tornado.ioloop
-import tornado.netutil
 import tornado.web
 import tornado.websocket
 
@@ -56,15 +56,21 @@ def bind_localhost(port: int, tries: int = PORT_TRIES):
         raise ValueError(f"tries must be >= 1; got {tries!r}")
     last = min(65535, port + tries - 1) if port else 0
     for p in range(port, last + 1):
+        sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         try:
-            sockets = tornado.netutil.bind_sockets(
-                p, address=HOST, reuse_port=False
-            )
+            # Lets a restarted viewer reuse a port whose last connections
+            # are in TIME_WAIT; Linux still refuses a port someone listens
+            # on.
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            sock.bind((HOST, p))
+            sock.listen(128)
+            sock.setblocking(False)
         except OSError as err:
+            sock.close()
             if err.errno in (errno.EADDRINUSE, errno.EACCES):
                 continue
             raise ViewerError(f"cannot listen on {HOST}:{p}: {err}") from err
-        return sockets, sockets[0].getsockname()[1]
+        return [sock], sock.getsockname()[1]
     raise ViewerError(
         f"ports {port} to {last} on {HOST} are all in use; pass another "
         "port (port=0 picks any free one)"
