@@ -84,7 +84,7 @@ def run(args) -> int:
     # the way out.
     signal.signal(signal.SIGTERM, _raise_interrupt)
     with MeshcatServer(args.port) as server:
-        if server.port != args.port:
+        if args.port and server.port != args.port:
             print(f"port {args.port} is in use; serving on {server.port}")
         print(f"Open {server.url} in a browser (Ctrl-C to stop)",
               flush=True)

@@ -1,0 +1,152 @@
+"""The static page and the live stream, in a real headless Chromium."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import finite_time_ctrl as ftc
+from finite_time_ctrl import viewer
+from finite_time_ctrl.trajectories import PaperTrajectory
+from finite_time_ctrl.viewer import _scene
+
+from conftest import (arm_pixel_fraction, changed_fraction, rendered, shot,
+                      wait_for_meshes)
+
+pytestmark = pytest.mark.browser
+GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return ftc.load_robot("paper_2dof")
+
+
+@pytest.fixture(scope="module")
+def rollout(arm):
+    return ftc.simulate(arm, ftc.FIDC(arm, a1=0.5, **GAINS),
+                        PaperTrajectory(), [2.0, -1.0], t_final=2.0,
+                        dt=1e-3)
+
+
+def _camera_distance(page):
+    return page.evaluate("() => viewer.camera.position.length()")
+
+
+def _hide(page, label):
+    page.evaluate(f"""() => {{
+        viewer.scene_tree.find(["meshcat", "{label}"]).object.visible = false;
+        viewer.set_dirty(); }}""")
+    rendered(page)
+
+
+def _seek(page, t):
+    page.evaluate(f"() => {{ viewer.animator.pause(); "
+                  f"viewer.animator.seek({t}); }}")
+    rendered(page)
+
+
+def test_static_page_draws_and_plays_the_rollout(page, arm, rollout,
+                                                 tmp_path):
+    path = viewer.export_html(arm, {"FIDC": rollout}, tmp_path / "FIDC.html")
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.ftcReady === true", timeout=30_000)
+    info = page.evaluate("window.ftcInfo")
+    wait_for_meshes(page, info["meshes"])
+    assert page.evaluate("() => viewer.animator.duration") == pytest.approx(
+        2.0, abs=1e-6)
+
+    # Where three.js puts link 2 at two animation times is where Pinocchio
+    # puts it at the samples nearest those times (frames 15 and 45 at 30
+    # fps: keyframes, so no interpolation; float32 tracks).
+    gm = _scene.visual_model(arm)
+    g = gm.getGeometryId("link2_0")
+    data, gd = arm.model.createData(), gm.createData()
+    shots = {}
+    for t in (0.5, 1.5):
+        _seek(page, t)
+        got = page.evaluate("""() => viewer.scene_tree.find(["meshcat",
+            "FIDC", "robot", "visuals", "link2_0"]).object.position
+            .toArray()""")
+        k = int(round(t / 1e-3))
+        pin.forwardKinematics(arm.model, data, rollout.q[k])
+        pin.updateGeometryPlacements(arm.model, data, gm, gd)
+        np.testing.assert_allclose(got, gd.oMg[g].translation, atol=1e-5)
+        shots[t] = shot(page)
+
+    _hide(page, "FIDC")
+    empty = shot(page)
+    empty_again = shot(page)
+    # The statistic is not noise: an unchanged scene renders identically.
+    assert changed_fraction(empty, empty_again) == 0.0
+    expected = arm_pixel_fraction(_camera_distance(page))
+    # The robot is drawn: at least half the pixels its parts project to
+    # differ from the empty scene (the ghost and traces add more).
+    assert changed_fraction(shots[0.5], empty) > 0.5 * expected
+    # It moves: q changes by more than 0.4 rad between the two times, so
+    # link 2 alone (a third of the arm's area) leaves its old pixels.
+    assert changed_fraction(shots[0.5], shots[1.5]) > 0.2 * expected
+
+
+def test_side_by_side_page_draws_every_controller(page, arm, rollout,
+                                                  tmp_path):
+    rollouts = {"FIDC": rollout, "IDC": rollout}
+    path = viewer.export_html(arm, rollouts, tmp_path / "all.html")
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.ftcReady === true", timeout=30_000)
+    wait_for_meshes(page, page.evaluate("window.ftcInfo.meshes"))
+    _seek(page, 1.0)
+    both = shot(page)
+    _hide(page, "IDC")
+    left = shot(page)
+    _hide(page, "FIDC")
+    empty = shot(page)
+    expected = arm_pixel_fraction(_camera_distance(page))
+    assert changed_fraction(both, left) > 0.5 * expected  # IDC, right
+    assert changed_fraction(left, empty) > 0.5 * expected  # FIDC, left
+    # Side by side, not on top of each other: IDC's pixels are right of
+    # the centre, FIDC's left of it.
+    cols_idc = np.nonzero((np.abs(both - left).max(axis=2) > 24).any(0))[0]
+    cols_fidc = np.nonzero((np.abs(left - empty).max(axis=2) > 24).any(0))[0]
+    assert cols_fidc.max() < cols_idc.min()
+
+
+def test_live_replay_in_the_browser_and_clean_exit(page, arm, rollout,
+                                                   tmp_path):
+    sys.path.insert(0, str(Path(__file__).parents[1] / "unit" / "cli"))
+    from test_cli_view import _children, _port_is_free, start_view
+
+    npz = rollout.save(tmp_path / "FIDC.npz")
+    # Quarter speed: the 2 s rollout streams for 8 s once the page is
+    # there, so the SIGINT below lands mid-stream.
+    proc, url, port = start_view(npz, "--speed", "0.25", "--once")
+    try:
+        page.goto(url)
+        wait_for_meshes(page, 10)  # 5 visuals, robot and ghost
+        rendered(page)
+        first = shot(page)
+        time.sleep(1.0)
+        rendered(page)
+        later = shot(page)
+        _hide(page, "FIDC")
+        empty = shot(page)
+        expected = arm_pixel_fraction(_camera_distance(page))
+        assert changed_fraction(first, empty) > 0.5 * expected
+        # 1 s of wall time is 0.25 s of the rollout: the arm has moved.
+        assert changed_fraction(first, later) > 0.2 * expected
+        assert _children(proc.pid) == []
+        proc.send_signal(signal.SIGINT)  # Ctrl-C, mid-stream
+        assert proc.wait(timeout=20) == 130, proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+    assert _port_is_free(port)

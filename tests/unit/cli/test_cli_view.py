@@ -1,0 +1,152 @@
+"""``ftc view`` and ``ftc paper --html``: pages written, servers cleaned up.
+
+The live server is checked from outside, as a user would meet it: ``ftc
+view`` runs in a subprocess, its printed URL must answer, and after SIGINT
+(Ctrl-C) or SIGTERM the process must be gone with no child left and its
+port free.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+import types
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import finite_time_ctrl as ftc
+from finite_time_ctrl.cli import main
+from finite_time_ctrl.trajectories import PaperTrajectory
+
+GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
+
+
+@pytest.fixture(scope="module")
+def saved_rollout(tmp_path_factory):
+    arm = ftc.load_robot("paper_2dof")
+    r = ftc.simulate(arm, ftc.FIDC(arm, a1=0.5, **GAINS), PaperTrajectory(),
+                     [2.0, -1.0], t_final=1.0, dt=1e-3)
+    return r.save(tmp_path_factory.mktemp("rollouts") / "FIDC.npz")
+
+
+def test_view_html_writes_the_page_and_says_where(saved_rollout, tmp_path,
+                                                  capsys):
+    out = tmp_path / "page.html"
+    assert main(["view", str(saved_rollout), "--html", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"wrote {out}" in printed and out.is_file()
+    assert '"labels": ["FIDC"]' in out.read_text()
+
+
+def test_view_of_an_unknown_robot_says_how_to_fix_it(tmp_path, capsys):
+    z = np.zeros((2, 2))
+    r = ftc.Rollout(t=np.arange(2.0), q=z, v=z, tau=z, q_d=z, v_d=z, a_d=z,
+                    e=z, de=z, settings={"dt": 1.0, "plant": "no_such"})
+    path = r.save(tmp_path / "r.npz")
+    assert main(["view", str(path), "--html", str(tmp_path / "x.html")]) == 2
+    assert "pass it: --robot NAME_OR_URDF" in capsys.readouterr().err
+
+
+def test_paper_html_writes_one_page_per_controller_and_all(
+        monkeypatch, tmp_path, capsys):
+    arm = ftc.load_robot("paper_2dof")
+    ctrl = ftc.FIDC(arm, a1=0.5, **GAINS)
+    short = ftc.simulate(arm, ctrl, PaperTrajectory(), [2.0, -1.0],
+                         t_final=0.2, dt=1e-3)
+    calls = []
+
+    def run_paper(out, figures=True, echo=print):
+        # Stands in for the lead's job: same signature, same return.
+        calls.append((out, figures))
+        return {name: short for name in ("FIDC", "IDC", "CTSM", "CFPD+")}
+
+    monkeypatch.setitem(sys.modules, "finite_time_ctrl.paper",
+                        types.SimpleNamespace(run_paper=run_paper))
+    html_dir = tmp_path / "html"
+    assert main(["paper", "--out", str(tmp_path / "out"), "--no-figures",
+                 "--html", str(html_dir)]) == 0
+    assert calls == [(tmp_path / "out", False)]
+    assert sorted(p.name for p in html_dir.iterdir()) == [
+        "CFPD+.html", "CTSM.html", "FIDC.html", "IDC.html", "all.html"]
+    assert '"labels": ["FIDC", "IDC", "CTSM", "CFPD+"]' in (
+        html_dir / "all.html").read_text()
+    assert capsys.readouterr().out.count("open it in a browser") == 5
+
+
+# -- the live server, from outside ------------------------------------------
+def _children(pid):
+    try:
+        return Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except FileNotFoundError:
+        return []
+
+
+def _port_is_free(port):
+    """Whether a new server could listen on ``port`` now.
+
+    With SO_REUSEADDR, as servers (ours included) bind: connections a
+    browser had open linger in TIME_WAIT after the server exits, which
+    only a plain bind would trip on; a socket still listening makes this
+    bind fail on Linux.
+    """
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+        return True
+
+
+def start_view(npz, *extra):
+    """Start ``ftc view`` in a subprocess; return (process, url)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "finite_time_ctrl", "view", str(npz),
+         "--port", "0", *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    )
+    deadline = time.monotonic() + 60
+    line = ""
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        match = re.search(r"Open (http://127\.0\.0\.1:(\d+)/static/)", line)
+        if match:
+            return proc, match[1], int(match[2])
+        if proc.poll() is not None:
+            break
+    proc.kill()
+    raise AssertionError(f"no URL printed: {line!r} {proc.stderr.read()}")
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130),
+                                      (signal.SIGTERM, 130)])
+def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
+                                                        code):
+    proc, url, port = start_view(saved_rollout, "--no-wait")
+    try:
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert resp.status == 200
+            assert "MeshCat.Viewer" in resp.read().decode()
+        # The server is a thread: no child process to orphan.
+        assert _children(proc.pid) == []
+        assert not _port_is_free(port)
+        proc.send_signal(sig)
+        assert proc.wait(timeout=20) == code
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+    assert _port_is_free(port)
+    with pytest.raises(OSError):
+        urllib.request.urlopen(url, timeout=2)
