@@ -172,9 +172,9 @@ def build(
     # the target is there.
     offsets = [off - target for off in offsets]
     view = position - target
-    shift = np.eye(4)
-    shift[:3, 3] = -target
-    vis["/Grid"].set_transform(shift)
+    # A position, not a transform: that would drop the grid's own turn
+    # into the x-y plane.
+    vis["/Grid"].set_property("position", [float(x) for x in -target])
     vis["/Axes"].set_property("visible", False)
     if abs(view[2]) < 0.3 * np.linalg.norm(view):
         # Seen from the side, the floor grid is only a line across.

@@ -216,6 +216,11 @@ def _visualizer(robot, gm, vis, root, rgba):
     if rgba is not None:
         for obj in viz.visual_model.geometryObjects:
             obj.overrideMaterial = True
+            # meshcat's client draws COLLADA/OBJ/STL files with their own
+            # materials, whatever material comes with them: without the
+            # file name Pinocchio sends the triangles it loaded instead,
+            # with the translucent material.
+            obj.meshPath = ""
     viz.loadViewerModel(rootNodeName=root, visual_color=rgba)
     return viz
 
