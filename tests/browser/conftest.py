@@ -7,12 +7,11 @@ failure, not a skip: these tests must run there.
 
 from __future__ import annotations
 
-import io
 import os
 import shutil
 
-import numpy as np
 import pytest
+from viewer_testing import HEIGHT, WIDTH
 
 CHROMIUM = "/usr/bin/chromium"
 FLAGS = [
@@ -21,7 +20,6 @@ FLAGS = [
     "--disable-background-networking", "--disable-component-update",
     "--disable-sync",
 ]
-WIDTH, HEIGHT = 960, 540
 
 
 def _unavailable(reason):
@@ -59,53 +57,3 @@ def page(browser_context):
     assert errors == [], f"the page raised: {errors}"
 
 
-def count_meshes_js():
-    return ("() => { let n = 0; viewer.scene.traverse(o => { if (o.isMesh "
-            "&& o.geometry && o.geometry.attributes.position && "
-            "o.geometry.attributes.position.count > 0) n++; }); return n; }")
-
-
-def wait_for_meshes(page, n, timeout=30_000):
-    """Wait until ``n`` meshes with vertices are in the scene.
-
-    A screenshot taken before shows an empty scene.
-    """
-    page.wait_for_function(
-        f"() => typeof viewer !== 'undefined' && ({count_meshes_js()})() "
-        f">= {n}", timeout=timeout,
-    )
-
-
-def rendered(page):
-    """Wait for two animation frames: the scene is drawn after a change."""
-    page.evaluate("() => new Promise(r => requestAnimationFrame("
-                  "() => requestAnimationFrame(r)))")
-
-
-def shot(page) -> np.ndarray:
-    """Return a screenshot as an (H, W, 3) int array."""
-    from PIL import Image
-
-    img = Image.open(io.BytesIO(page.screenshot())).convert("RGB")
-    return np.asarray(img, dtype=int)
-
-
-def changed_fraction(a, b, threshold=24):
-    """Fraction of pixels whose colour differs by more than ``threshold``.
-
-    ``threshold`` (out of 255, on any channel) is above the dithering of
-    the background gradient and below the contrast of any robot part.
-    """
-    return float(np.mean(np.abs(a - b).max(axis=2) > threshold))
-
-
-def arm_pixel_fraction(distance):
-    """Fraction of the view the paper's arm covers, seen face on.
-
-    The projected area of its visuals (base 0.3 x 0.2, link 1 0.08 x 0.81,
-    link 2 0.06 x 1.26, rotor disc of radius 0.16: 0.31 m^2 in all) at
-    ``distance`` through meshcat's 75 deg vertical field of view.
-    """
-    area = 0.3 * 0.2 + 0.08 * 0.81 + 0.06 * 1.26 + np.pi * 0.16 ** 2
-    px_per_m = HEIGHT / (2 * distance * np.tan(np.radians(75 / 2)))
-    return area * px_per_m ** 2 / (WIDTH * HEIGHT)

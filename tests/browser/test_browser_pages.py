@@ -3,21 +3,26 @@
 from __future__ import annotations
 
 import signal
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from viewer_testing import (
+    arm_pixel_fraction,
+    changed_fraction,
+    children,
+    port_is_free,
+    rendered,
+    shot,
+    start_view,
+    wait_for_meshes,
+)
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl import viewer
 from finite_time_ctrl.trajectories import PaperTrajectory
 from finite_time_ctrl.viewer import _scene
-
-from conftest import (arm_pixel_fraction, changed_fraction, rendered, shot,
-                      wait_for_meshes)
 
 pytestmark = pytest.mark.browser
 GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
@@ -119,9 +124,6 @@ def test_side_by_side_page_draws_every_controller(page, arm, rollout,
 
 def test_live_replay_in_the_browser_and_clean_exit(page, arm, rollout,
                                                    tmp_path):
-    sys.path.insert(0, str(Path(__file__).parents[1] / "unit" / "cli"))
-    from test_cli_view import _children, _port_is_free, start_view
-
     npz = rollout.save(tmp_path / "FIDC.npz")
     # Quarter speed: the 2 s rollout streams for 8 s once the page is
     # there, so the SIGINT below lands mid-stream.
@@ -140,7 +142,7 @@ def test_live_replay_in_the_browser_and_clean_exit(page, arm, rollout,
         assert changed_fraction(first, empty) > 0.5 * expected
         # 1 s of wall time is 0.25 s of the rollout: the arm has moved.
         assert changed_fraction(first, later) > 0.2 * expected
-        assert _children(proc.pid) == []
+        assert children(proc.pid) == []
         proc.send_signal(signal.SIGINT)  # Ctrl-C, mid-stream
         assert proc.wait(timeout=20) == 130, proc.stderr.read()
     finally:
@@ -149,4 +151,4 @@ def test_live_replay_in_the_browser_and_clean_exit(page, arm, rollout,
             proc.wait()
         proc.stdout.close()
         proc.stderr.close()
-    assert _port_is_free(port)
+    assert port_is_free(port)

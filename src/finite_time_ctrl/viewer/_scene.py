@@ -311,7 +311,9 @@ def set_camera(vis: meshcat.Visualizer, position) -> None:
     vis["/Cameras/default/rotated/<object>"].set_property("position", local)
 
 
-def fit_camera(points, aspect: float = 16 / 9) -> tuple[np.ndarray, np.ndarray]:
+def fit_camera(
+    points, aspect: float = 16 / 9
+) -> tuple[np.ndarray, np.ndarray]:
     """Choose a camera that frames ``points``.
 
     A motion that stays in a plane (the paper's arm swings in x-z) is seen

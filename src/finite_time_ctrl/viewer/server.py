@@ -51,7 +51,9 @@ def bind_localhost(port: int, tries: int = PORT_TRIES):
         ValueError: If ``port`` is not in [0, 65535] or ``tries`` < 1.
     """
     if not (isinstance(port, int) and 0 <= port <= 65535):
-        raise ValueError(f"port must be an integer in [0, 65535]; got {port!r}")
+        raise ValueError(
+            f"port must be an integer in [0, 65535]; got {port!r}"
+        )
     if tries < 1:
         raise ValueError(f"tries must be >= 1; got {tries!r}")
     last = min(65535, port + tries - 1) if port else 0

@@ -8,19 +8,14 @@ port free.
 
 from __future__ import annotations
 
-import os
-import re
 import signal
-import socket
-import subprocess
 import sys
-import time
 import types
 import urllib.request
-from pathlib import Path
 
 import numpy as np
 import pytest
+from viewer_testing import children, port_is_free, start_view
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
@@ -81,52 +76,6 @@ def test_paper_html_writes_one_page_per_controller_and_all(
     assert capsys.readouterr().out.count("open it in a browser") == 5
 
 
-# -- the live server, from outside ------------------------------------------
-def _children(pid):
-    try:
-        return Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
-    except FileNotFoundError:
-        return []
-
-
-def _port_is_free(port):
-    """Whether a new server could listen on ``port`` now.
-
-    With SO_REUSEADDR, as servers (ours included) bind: connections a
-    browser had open linger in TIME_WAIT after the server exits, which
-    only a plain bind would trip on; a socket still listening makes this
-    bind fail on Linux.
-    """
-    with socket.socket() as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-        return True
-
-
-def start_view(npz, *extra):
-    """Start ``ftc view`` in a subprocess; return (process, url)."""
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "finite_time_ctrl", "view", str(npz),
-         "--port", "0", *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-    )
-    deadline = time.monotonic() + 60
-    line = ""
-    while time.monotonic() < deadline:
-        line = proc.stdout.readline()
-        match = re.search(r"Open (http://127\.0\.0\.1:(\d+)/static/)", line)
-        if match:
-            return proc, match[1], int(match[2])
-        if proc.poll() is not None:
-            break
-    proc.kill()
-    raise AssertionError(f"no URL printed: {line!r} {proc.stderr.read()}")
-
-
 @pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130),
                                       (signal.SIGTERM, 130)])
 def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
@@ -137,8 +86,8 @@ def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
             assert resp.status == 200
             assert "MeshCat.Viewer" in resp.read().decode()
         # The server is a thread: no child process to orphan.
-        assert _children(proc.pid) == []
-        assert not _port_is_free(port)
+        assert children(proc.pid) == []
+        assert not port_is_free(port)
         proc.send_signal(sig)
         assert proc.wait(timeout=20) == code
     finally:
@@ -147,6 +96,6 @@ def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
             proc.wait()
         proc.stdout.close()
         proc.stderr.close()
-    assert _port_is_free(port)
+    assert port_is_free(port)
     with pytest.raises(OSError):
         urllib.request.urlopen(url, timeout=2)

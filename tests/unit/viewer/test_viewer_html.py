@@ -120,7 +120,7 @@ def test_track_bytes_are_float32_and_linear_in_fps(arm, fidc_rollout,
 
 
 def test_paper_arm_page_stays_small(arm, tmp_path):
-    from conftest import paper_rollout
+    from viewer_testing import paper_rollout
 
     rollout = paper_rollout(arm, "FIDC", 5.0)  # the paper's 5 s
     path = viewer.export_html(arm, rollout, tmp_path / "p.html")

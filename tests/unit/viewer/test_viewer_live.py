@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
+from viewer_testing import paper_rollout
 
-from conftest import paper_rollout
 from finite_time_ctrl import viewer
 from finite_time_ctrl.viewer.live import pace
 

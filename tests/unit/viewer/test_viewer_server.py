@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
+import threading
 import urllib.request
 from pathlib import Path
 
@@ -108,8 +109,13 @@ def test_a_page_that_connects_late_gets_the_current_scene():
             T[0, 3] = x
             vis["robot"].set_transform(T)
         assert not server.wait_for_browser(0.01)
-        msgs = asyncio.run(first_messages(f"ws://127.0.0.1:{server.port}/",
-                                          1))
+        # In a thread of its own: Playwright's sync API may hold an event
+        # loop in this one.
+        msgs = []
+        reader = threading.Thread(target=lambda: msgs.extend(asyncio.run(
+            first_messages(f"ws://127.0.0.1:{server.port}/", 1))))
+        reader.start()
+        reader.join(timeout=20)
         cmd = umsgpack.unpackb(msgs[0])
         assert cmd["type"] == "set_transform" and cmd["matrix"][12] == 2.0
         assert server.wait_for_browser(5.0)
