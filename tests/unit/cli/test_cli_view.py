@@ -76,11 +76,14 @@ def test_paper_html_writes_one_page_per_controller_and_all(
     assert capsys.readouterr().out.count("open it in a browser") == 5
 
 
-@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130),
-                                      (signal.SIGTERM, 130)])
+@pytest.mark.parametrize("sig,extra", [
+    (signal.SIGINT, ("--no-wait",)),  # Ctrl-C while streaming
+    (signal.SIGTERM, ("--no-wait",)),  # kill, while streaming
+    (signal.SIGINT, ()),  # Ctrl-C while waiting for a browser
+])
 def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
-                                                        code):
-    proc, url, port = start_view(saved_rollout, "--no-wait")
+                                                        extra):
+    proc, url, port = start_view(saved_rollout, *extra)
     try:
         with urllib.request.urlopen(url, timeout=10) as resp:
             assert resp.status == 200
@@ -89,7 +92,8 @@ def test_view_serves_the_printed_url_and_leaves_nothing(saved_rollout, sig,
         assert children(proc.pid) == []
         assert not port_is_free(port)
         proc.send_signal(sig)
-        assert proc.wait(timeout=20) == code
+        # 130 = 128 + SIGINT: ftc's own "interrupted" exit, after cleanup.
+        assert proc.wait(timeout=20) == 130
     finally:
         if proc.poll() is None:
             proc.kill()
