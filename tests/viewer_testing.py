@@ -17,9 +17,34 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.trajectories import PaperTrajectory
+
+#: example-robot-data's robots (a dependency of finite_time_ctrl).
+EXAMPLE_ROBOTS = (
+    Path(pin.__file__).parents[4] / "share" / "example-robot-data" / "robots"
+)
+PANDA_URDF = EXAMPLE_ROBOTS / "panda_description" / "urdf" / "panda.urdf"
+
+
+def panda():
+    """The Panda of example-robot-data, meshes and all."""
+    dirs = [str(EXAMPLE_ROBOTS), str(EXAMPLE_ROBOTS.parents[1])]
+    return ftc.Robot(pin.buildModelFromUrdf(str(PANDA_URDF)), name="panda",
+                     urdf_path=PANDA_URDF, package_dirs=dirs)
+
+
+def swing(robot, joint=0, n=31, duration=1.0, amplitude=1.0):
+    """A rollout that swings one joint from the neutral configuration."""
+    t = np.linspace(0.0, duration, n)
+    q = np.tile(robot.neutral(), (n, 1))
+    q[:, joint] += amplitude * np.sin(np.pi * t / duration)
+    z = np.zeros((n, robot.nv))
+    return ftc.Rollout(t=t, q=q, v=z, tau=z, q_d=q, v_d=z, a_d=z, e=z,
+                       de=z, settings={"dt": duration / (n - 1)})
+
 
 #: Browser viewport of the browser tests [px].
 WIDTH, HEIGHT = 960, 540

@@ -12,10 +12,12 @@ from viewer_testing import (
     arm_pixel_fraction,
     changed_fraction,
     children,
+    panda,
     port_is_free,
     rendered,
     shot,
     start_view,
+    swing,
     wait_for_meshes,
 )
 
@@ -120,6 +122,28 @@ def test_side_by_side_page_draws_every_controller(page, arm, rollout,
     cols_idc = np.nonzero((np.abs(both - left).max(axis=2) > 24).any(0))[0]
     cols_fidc = np.nonzero((np.abs(left - empty).max(axis=2) > 24).any(0))[0]
     assert cols_fidc.max() < cols_idc.min()
+
+
+def test_meshes_of_a_urdf_are_drawn(page, tmp_path):
+    robot = panda()
+    path = viewer.export_html(robot, {"panda": swing(robot, amplitude=1.5)},
+                              tmp_path / "panda.html")
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.ftcReady === true", timeout=60_000)
+    # 11 COLLADA meshes (no ghost: 10.6 MB of mesh files is over budget).
+    wait_for_meshes(page, 11, timeout=60_000)
+    _seek(page, 0.0)
+    start = shot(page)
+    _seek(page, 0.5)
+    middle = shot(page)
+    _hide(page, "panda")
+    empty = shot(page)
+    # The Panda is ~1 m tall and 0.1-0.2 m wide: framed to fill the view's
+    # height, it covers a few percent of it at the least.
+    assert changed_fraction(start, empty) > 0.02
+    # Joint 1 turns by 1.5 rad about the vertical between the two times;
+    # the arm is straight up, so the hand's offset swings round.
+    assert changed_fraction(start, middle) > 0.002
 
 
 def test_live_replay_in_the_browser_and_clean_exit(page, arm, rollout,

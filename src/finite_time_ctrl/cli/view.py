@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import signal
-import time
 from pathlib import Path
 
 
@@ -50,15 +48,10 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
 def run(args) -> int:
     """Serve or write the replay."""
     from ..rollout import Rollout
-    from ..viewer import MeshcatServer, export_html, play
-    from ..viewer.live import pace
+    from ..viewer import export_html, serve
     from ..viewer.robots import robot_for_rollout
 
     rollouts = {}
@@ -80,20 +73,9 @@ def run(args) -> int:
         size = out.stat().st_size / 1e6
         print(f"wrote {out} ({size:.2f} MB): open it in a browser")
         return 0
-    # SIGTERM ends the replay the way Ctrl-C does: the server is closed on
-    # the way out.
-    signal.signal(signal.SIGTERM, _raise_interrupt)
-    with MeshcatServer(args.port) as server:
-        if args.port and server.port != args.port:
-            print(f"port {args.port} is in use; serving on {server.port}")
-        print(f"Open {server.url} in a browser (Ctrl-C to stop)",
-              flush=True)
-        layout = play(
-            robot, rollouts, server=server, speed=args.speed,
-            fps=args.fps, ghost=ghost, traces=traces,
-            wait_for_browser=0 if args.no_wait else None,
-        )
-        while not args.once:
-            time.sleep(1.0)  # hold the last pose a moment, then replay
-            pace(layout.n_frames, args.fps, layout.show_frame)
+    serve(
+        robot, rollouts, port=args.port, speed=args.speed, fps=args.fps,
+        ghost=ghost, traces=traces, once=args.once, wait=not args.no_wait,
+        echo=lambda line: print(line, flush=True),
+    )
     return 0

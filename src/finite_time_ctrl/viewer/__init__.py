@@ -11,7 +11,7 @@ Both draw the desired motion beside the actual one: a translucent ghost at
 from . import _meshcat  # noqa: F401  (first: see its docstring)
 from ._scene import default_ee_frame, frame_indices, set_camera
 from .html import export_html
-from .live import default_server, play, show
+from .live import default_server, play, serve, show
 from .paper import export_paper_html
 from .server import MeshcatServer
 
@@ -23,6 +23,7 @@ __all__ = [
     "export_paper_html",
     "frame_indices",
     "play",
+    "serve",
     "set_camera",
     "show",
 ]

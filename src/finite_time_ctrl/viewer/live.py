@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
+from contextlib import contextmanager
 
 from ..robot import Robot
 from ..rollout import Rollout
@@ -146,3 +149,77 @@ def play(
     for _ in range(repeat):
         pace(layout.n_frames, fps, layout.show_frame)
     return layout
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """Make SIGTERM raise KeyboardInterrupt, as Ctrl-C does, meanwhile.
+
+    Only in the main thread (the only one Python delivers signals to); the
+    previous handler is restored on the way out.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def serve(
+    robot: Robot,
+    rollouts,
+    *,
+    port: int = DEFAULT_PORT,
+    speed: float = 1.0,
+    fps: float = 30.0,
+    ghost: bool = True,
+    traces: bool = True,
+    ee_frame: str | None = None,
+    once: bool = False,
+    wait: bool = True,
+    echo=print,
+) -> None:
+    """Serve a live replay until interrupted: the ``ftc view`` loop.
+
+    Starts a :class:`MeshcatServer` on ``port`` (or the next free port),
+    prints the URL that serves, waits for a page to connect (unless
+    ``wait`` is False), plays the rollouts and replays them until Ctrl-C
+    or SIGTERM, which both raise KeyboardInterrupt here after the server
+    is closed and its port released.
+
+    Args:
+        robot: The robot the rollouts were simulated on.
+        rollouts: A :class:`Rollout`, ``{label: Rollout}`` or a sequence.
+        port: First port tried; 0 picks any free one.
+        speed: Simulation seconds per wall-clock second.
+        fps: Frames drawn per second.
+        ghost: Draw the ghost at ``q_d``.
+        traces: Draw the end-effector paths.
+        ee_frame: Frame whose path is traced.
+        once: Play once and return instead of looping.
+        wait: Wait for a page before playing.
+        echo: Called with the lines to show the user.
+
+    Raises:
+        KeyboardInterrupt: On Ctrl-C or SIGTERM, after cleaning up.
+        ViewerError: If no port could be bound.
+    """
+    with _sigterm_as_interrupt(), MeshcatServer(port) as server:
+        if port and server.port != port:
+            echo(f"port {port} is in use; serving on {server.port}")
+        echo(f"Open {server.url} in a browser (Ctrl-C to stop)")
+        layout = play(
+            robot, rollouts, server=server, speed=speed, fps=fps,
+            ghost=ghost, traces=traces, ee_frame=ee_frame,
+            wait_for_browser=None if wait else 0,
+        )
+        while not once:
+            time.sleep(1.0)  # hold the last pose a moment, then replay
+            pace(layout.n_frames, fps, layout.show_frame)

@@ -19,15 +19,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
+from viewer_testing import panda, swing
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl import viewer
 from finite_time_ctrl.viewer import _scene
-
-EXAMPLE_ROBOTS = (
-    Path(pin.__file__).parents[4] / "share" / "example-robot-data" / "robots"
-)
-PANDA = EXAMPLE_ROBOTS / "panda_description" / "urdf" / "panda.urdf"
 
 
 def _blobs(page: str) -> list[str]:
@@ -170,17 +166,9 @@ def test_traces_follow_the_tip(arm, fidc_rollout, tmp_path):
         atol=1e-6)
 
 
-@pytest.mark.skipif(not PANDA.is_file(), reason="example-robot-data absent")
 def test_panda_meshes_are_embedded_without_ghost_by_default(tmp_path):
-    dirs = [str(EXAMPLE_ROBOTS), str(EXAMPLE_ROBOTS.parents[1])]
-    robot = ftc.Robot(pin.buildModelFromUrdf(str(PANDA)), name="panda",
-                      urdf_path=PANDA, package_dirs=dirs)
-    q = np.tile(robot.neutral(), (31, 1))
-    q[:, 0] = np.linspace(0, 1, 31)
-    t = np.linspace(0, 1, 31)
-    z = np.zeros((31, robot.nv))
-    rollout = ftc.Rollout(t=t, q=q, v=z, tau=z, q_d=q, v_d=z, a_d=z, e=z,
-                          de=z, settings={"dt": 1 / 30})
+    robot = panda()
+    rollout = swing(robot)
     path = viewer.export_html(robot, {"panda": rollout}, tmp_path / "p.html")
     info, cmds, _ = decode_page(path)
     meshes = [c for c in cmds if c["type"] == "set_object"

@@ -74,3 +74,35 @@ def test_repeat_must_be_a_count(arm, fidc_rollout):
     with viewer.MeshcatServer(0) as server:
         with pytest.raises(ValueError, match="repeat must be an integer"):
             viewer.play(arm, fidc_rollout, server=server, repeat=-1)
+
+
+def test_show_places_the_robot_at_q(arm):
+    import numpy as np
+    import pinocchio as pin
+    import umsgpack
+
+    from finite_time_ctrl.viewer import _scene
+
+    q = np.array([0.7, -0.4])
+    with viewer.MeshcatServer(0) as server:
+        viz = viewer.show(arm, q, server=server, label="arm")
+        cmds = [umsgpack.unpackb(c) for c in server.state.commands()]
+    assert viz.viewer.window is server
+    gm = _scene.visual_model(arm)
+    data, gd = arm.model.createData(), gm.createData()
+    pin.forwardKinematics(arm.model, data, q)
+    pin.updateGeometryPlacements(arm.model, data, gm, gd)
+    placed = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T
+              for c in cmds if c["type"] == "set_transform"}
+    for g, obj in enumerate(gm.geometryObjects):
+        T = placed[f"/meshcat/arm/robot/visuals/{obj.name}"]
+        np.testing.assert_allclose(T, gd.oMg[g].homogeneous, atol=1e-12)
+
+
+def test_show_checks_q(arm):
+    import finite_time_ctrl as ftc
+
+    with viewer.MeshcatServer(0) as server:
+        with pytest.raises(ftc.ShapeError, match=r"q has shape \(3,\) but "
+                           r"the robot has nq=2"):
+            viewer.show(arm, [0.0, 0.0, 0.0], server=server)
