@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..exceptions import ShapeError
 from ..robot import Robot
@@ -197,8 +198,6 @@ def build(
 
 def _joint_origins(robot: Robot, rollouts) -> np.ndarray:
     """World positions of every joint over a few samples of each rollout."""
-    import pinocchio as pin
-
     data = robot.model.createData()
     pts = [np.zeros((1, 3))]
     for r in rollouts:

@@ -119,6 +119,20 @@ def default_ee_frame(robot: Robot) -> str:
     return best
 
 
+def check_frame(robot: Robot, frame: str) -> None:
+    """Check that ``frame`` names a frame of ``robot``.
+
+    Raises:
+        ModelError: If it does not; the message lists the frames.
+    """
+    if not robot.model.existFrame(frame):
+        names = ", ".join(f.name for f in robot.model.frames)
+        raise ModelError(
+            f"ee_frame must name a frame of {robot.name!r} ({names}); "
+            f"got {frame!r}"
+        )
+
+
 def frame_positions(robot: Robot, qs, frame: str) -> np.ndarray:
     """Return the world position of ``frame`` at each row of ``qs``.
 
@@ -134,12 +148,7 @@ def frame_positions(robot: Robot, qs, frame: str) -> np.ndarray:
         ModelError: If ``frame`` is not a frame of the model.
     """
     model = robot.model
-    if not model.existFrame(frame):
-        names = ", ".join(f.name for f in model.frames)
-        raise ModelError(
-            f"ee_frame must name a frame of {robot.name!r} ({names}); "
-            f"got {frame!r}"
-        )
+    check_frame(robot, frame)
     fid = model.getFrameId(frame)
     data = model.createData()
     out = np.empty((len(qs), 3))
@@ -193,11 +202,6 @@ class Actor:
     ghost: MeshcatVisualizer | None
     offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ee_frame: str = ""
-
-    @property
-    def root(self) -> str:
-        """The scene path of this actor, under meshcat's root."""
-        return self.label
 
     def display(self, q, q_d=None) -> None:
         """Show the robot at ``q`` and its ghost at ``q_d``."""
@@ -260,8 +264,7 @@ def add_actor(
     T[:3, 3] = offset
     vis[label].set_transform(T)
     ee = ee_frame or default_ee_frame(robot)
-    if not robot.model.existFrame(ee):
-        frame_positions(robot, np.empty((0, robot.nq)), ee)  # raises
+    check_frame(robot, ee)
     return Actor(label, robot, viz, ghost_viz, offset, ee)
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import meshcat
 import numpy as np
+import pinocchio as pin
 import umsgpack
 from meshcat.geometry import threejs_type
 
@@ -89,7 +90,7 @@ def animation_clips(layout, fps: float, speed: float) -> list[dict]:
             pos, quat = _scene.placements(viz, qs)
             for g, obj in enumerate(viz.visual_model.geometryObjects):
                 path = "/meshcat/" + viz.getViewerNodeName(
-                    obj, _visual_type()
+                    obj, pin.GeometryType.VISUAL
                 )
                 clips.append({
                     "path": path,
@@ -105,12 +106,6 @@ def animation_clips(layout, fps: float, speed: float) -> list[dict]:
                     },
                 })
     return clips
-
-
-def _visual_type():
-    import pinocchio as pin
-
-    return pin.GeometryType.VISUAL
 
 
 def mesh_bytes(robot: Robot) -> int:
