@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 
@@ -30,11 +31,11 @@ def add_parser(sub) -> None:
         "--package-dir", action="append", default=[], metavar="DIR",
         help="directory searched for package:// meshes (repeatable)",
     )
-    p.add_argument("--speed", type=float, default=1.0,
+    p.add_argument("--speed", type=_positive, default=1.0,
                    help="simulation seconds per second (default: 1)")
-    p.add_argument("--fps", type=float, default=30.0,
+    p.add_argument("--fps", type=_positive, default=30.0,
                    help="frames drawn per second (default: 30)")
-    p.add_argument("--port", type=int, default=7000,
+    p.add_argument("--port", type=_port, default=7000,
                    help="first port tried; the next free one is used if "
                    "it is taken (default: 7000)")
     p.add_argument("--no-ghost", action="store_true",
@@ -48,6 +49,38 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _positive(text: str) -> float:
+    """Parse a finite number > 0 (argparse reports the error)."""
+    import argparse
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0; got {text!r}"
+        )
+    return value
+
+
+def _port(text: str) -> int:
+    """Parse a TCP port, 0 to 65535 (argparse reports the error)."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer in [0, 65535] (0: any free port); got "
+            f"{text!r}"
+        )
+    return value
+
+
 def run(args) -> int:
     """Serve or write the replay."""
     from ..rollout import Rollout
@@ -56,9 +89,11 @@ def run(args) -> int:
 
     rollouts = {}
     for path in args.rollouts:
-        r = Rollout.load(path)
-        label = path.stem
-        rollouts[label] = r
+        try:
+            rollouts[path.stem] = Rollout.load(path)
+        except ValueError as err:  # not a rollout (.npz of something else)
+            print(f"ftc view: error: {err}", file=sys.stderr)
+            return 2
     first = next(iter(rollouts.values()))
     robot = robot_for_rollout(
         first, args.robot, package_dirs=args.package_dir

@@ -8,6 +8,7 @@ port free.
 
 from __future__ import annotations
 
+import re
 import signal
 import sys
 import types
@@ -48,6 +49,26 @@ def test_view_of_an_unknown_robot_says_how_to_fix_it(tmp_path, capsys):
     path = r.save(tmp_path / "r.npz")
     assert main(["view", str(path), "--html", str(tmp_path / "x.html")]) == 2
     assert "pass it: --robot NAME_OR_URDF" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["--fps", "0"], "argument --fps: must be a finite number > 0; got '0'"),
+    (["--speed", "nan"], "argument --speed: must be a finite number > 0"),
+    (["--port", "70000"], r"argument --port: must be an integer in "
+                          r"\[0, 65535\]"),
+])
+def test_view_options_are_checked(saved_rollout, capsys, argv, match):
+    with pytest.raises(SystemExit) as exc:
+        main(["view", str(saved_rollout), *argv])
+    assert exc.value.code == 2
+    assert re.search(match, capsys.readouterr().err)
+
+
+def test_view_of_a_file_that_is_not_a_rollout(tmp_path, capsys):
+    path = tmp_path / "junk.npz"
+    np.savez(path, a=np.zeros(3))
+    assert main(["view", str(path)]) == 2
+    assert "is not a finite_time_ctrl rollout" in capsys.readouterr().err
 
 
 def test_paper_html_writes_one_page_per_controller_and_all(
