@@ -18,6 +18,7 @@ from .exceptions import (
     ShapeError,
     SimulationError,
     TrajectoryError,
+    ViewerError,
 )
 from .limits import check_limits
 from .loading import load_robot
@@ -47,6 +48,7 @@ __all__ = [
     "TrajectoryError",
     "check_limits",
     "known_robots",
+    "ViewerError",
     "load_robot",
     "metrics",
     "sig",

@@ -46,6 +46,10 @@ class SimulationError(FiniteTimeCtrlError, RuntimeError):
         self.rollout = rollout
 
 
+class ViewerError(FiniteTimeCtrlError, OSError):
+    """The viewer could not serve or draw (e.g. every port tried in use)."""
+
+
 class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
 

@@ -14,8 +14,9 @@ from ..exceptions import FiniteTimeCtrlError
 from . import paper as _paper
 from . import robots as _robots
 from . import track as _track
+from . import view as _view
 
-_SUBCOMMANDS = (_paper, _robots, _track)
+_SUBCOMMANDS = (_paper, _robots, _track, _view)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
