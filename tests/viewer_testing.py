@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 import finite_time_ctrl as ftc
+from finite_time_ctrl.paper import paper_controllers
 from finite_time_ctrl.trajectories import PaperTrajectory
 
 #: example-robot-data's robots (a dependency of finite_time_ctrl).
@@ -64,26 +65,6 @@ def swing(robot, joint=0, n=31, duration=1.0, amplitude=1.0):
 WIDTH, HEIGHT = 960, 540
 
 
-GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
-
-
-def paper_controllers(robot):
-    """The four controllers of Section 5 with the paper's gains."""
-    return {
-        "FIDC": ftc.FIDC(robot, a1=0.5, **GAINS),
-        "IDC": ftc.IDC(robot, **GAINS),
-        "CTSM": ftc.CTSM(
-            robot,
-            beta=np.diag([0.5, 0.5]),
-            gamma=np.diag([1.5, 1.5]),
-            k1=np.diag([25.0, 25.0]),
-            k2=np.diag([20.0, 20.0]),
-            r=0.2,
-        ),
-        "CFPD+": ftc.CFPDPlus(robot, a1=0.5, **GAINS),
-    }
-
-
 def paper_rollout(robot, name="FIDC", t_final=1.0):
     """A rollout of the paper's setting, q(0) = (2, -1), dt = 1 ms."""
     return ftc.simulate(
@@ -121,19 +102,15 @@ def port_is_free(port):
 
 
 def start_view(npz, *extra):
-    """Start ``ftc view`` in a subprocess; return (process, url)."""
+    """Start ``ftc view`` in a subprocess; return (process, url, port)."""
+    return start_ftc("view", str(npz), "--port", "0", *extra)
+
+
+def start_ftc(*args):
+    """Start ``ftc ARGS`` that serves; return (process, url, port)."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "finite_time_ctrl",
-            "view",
-            str(npz),
-            "--port",
-            "0",
-            *extra,
-        ],
+        [sys.executable, "-m", "finite_time_ctrl", *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -17,6 +17,13 @@ def _quickstart():
 
 
 def test_quickstart_runs_and_its_comments_are_true(tmp_path, monkeypatch):
+    """Everything runs for real but ``viewer.serve``, which blocks until
+    Ctrl-C: it is recorded instead (tests/unit/cli/test_cli_view.py runs
+    it in a subprocess and interrupts it)."""
+    from finite_time_ctrl import Robot, Rollout, viewer
+
+    served = []
+    monkeypatch.setattr(viewer, "serve", lambda *a, **k: served.append(a))
     code = _quickstart()
     monkeypatch.chdir(tmp_path)
     out = io.StringIO()
@@ -33,3 +40,6 @@ def test_quickstart_runs_and_its_comments_are_true(tmp_path, monkeypatch):
     assert printed[0].startswith("[") and claimed[0].startswith(printed[0])
     assert printed[1] == claimed[1] == "True"
     assert (tmp_path / "fidc.npz").is_file()
+    assert (tmp_path / "fidc.html").read_text().startswith("<!DOCTYPE html>")
+    [(robot, rollout)] = served
+    assert isinstance(robot, Robot) and isinstance(rollout, Rollout)

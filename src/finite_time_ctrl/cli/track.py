@@ -6,6 +6,8 @@ import json
 import math
 from pathlib import Path
 
+from .view import _port
+
 CONTROLLERS = ("fidc", "idc", "ctsm", "cfpd")
 TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
 
@@ -156,6 +158,24 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--no-figures", action="store_true")
     p.add_argument(
+        "--html",
+        type=Path,
+        metavar="FILE",
+        help="also write a self-contained HTML replay (opens from disk)",
+    )
+    p.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="after the rollout, replay it live on 127.0.0.1 until Ctrl-C",
+    )
+    p.add_argument(
+        "--port",
+        type=_port,
+        default=7000,
+        help="first port tried by --meshcat (default 7000; the next free "
+        "one is used if it is taken; 0: any free port)",
+    )
+    p.add_argument(
         "--out",
         type=Path,
         default=Path("out/track"),
@@ -249,7 +269,26 @@ def run(args) -> int:
         f"{rollout.message}; final max |e| = {final:.3g}"
     )
     print(f"wrote {', '.join(written)} to {args.out}")
+    if args.html or args.meshcat:
+        _view(args, robot, {name: rollout})
     return 0 if rollout.success else 1
+
+
+def _view(args, robot, rollouts) -> None:
+    """Write the HTML replay and/or serve the live one."""
+    from ..viewer import export_html, serve
+
+    if args.html:
+        path = export_html(robot, rollouts, args.html)
+        size = path.stat().st_size / 1e6
+        print(f"wrote {path} ({size:.2f} MB): open it in a browser")
+    if args.meshcat:
+        serve(
+            robot,
+            rollouts,
+            port=args.port,
+            echo=lambda line: print(line, flush=True),
+        )
 
 
 def _center_and_span(robot):
