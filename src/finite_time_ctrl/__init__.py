@@ -12,13 +12,18 @@ from .controllers import CTSM, FIDC, IDC, CFPDPlus, Controller
 from .exceptions import (
     FiniteTimeCtrlError,
     GainError,
+    LimitWarning,
     ModelError,
+    ModelWarning,
     RobotNotFoundError,
     ShapeError,
     SimulationError,
     TrajectoryError,
+    ViewerError,
 )
+from .limits import check_limits
 from .loading import load_robot
+from .registry import known_robots
 from .robot import Robot
 from .rollout import Rollout
 from .simulate import simulate
@@ -33,13 +38,18 @@ __all__ = [
     "FiniteTimeCtrlError",
     "GainError",
     "IDC",
+    "LimitWarning",
     "ModelError",
+    "ModelWarning",
     "Robot",
     "RobotNotFoundError",
     "Rollout",
     "ShapeError",
     "SimulationError",
     "TrajectoryError",
+    "check_limits",
+    "known_robots",
+    "ViewerError",
     "load_robot",
     "metrics",
     "sig",

@@ -44,3 +44,15 @@ class SimulationError(FiniteTimeCtrlError, RuntimeError):
         """Store the message and the partial rollout."""
         super().__init__(message)
         self.rollout = rollout
+
+
+class ViewerError(FiniteTimeCtrlError, OSError):
+    """The viewer could not serve or draw (e.g. every port tried in use)."""
+
+
+class ModelWarning(UserWarning):
+    """A robot description failed a check that ``strict=False`` waived."""
+
+
+class LimitWarning(UserWarning):
+    """A reference leaves the robot's position or velocity limits."""

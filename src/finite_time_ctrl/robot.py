@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import ShapeError
+from .validation import refuse_floating_base
 
 _MIMIC = "JointModelMimic"
 
@@ -61,7 +62,10 @@ class Robot:
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
+            ModelError: If the model has a floating (free-flyer or planar)
+                base: the controllers here are for fixed-base manipulators.
         """
+        refuse_floating_base(model)
         self.model = model
         self.data = model.createData()
         self.name = name or model.name or "robot"
@@ -110,6 +114,16 @@ class Robot:
                 self.model.joints[i].shortname() != _MIMIC
             ):
                 names.append(self.model.names[i])
+        return names
+
+    @property
+    def velocity_names(self) -> list[str]:
+        """Name of the joint of each velocity entry, length nv."""
+        names = [""] * self.nv
+        for i in range(1, self.model.njoints):
+            joint = self.model.joints[i]
+            for k in range(joint.nv):
+                names[joint.idx_v + k] = self.model.names[i]
         return names
 
     @property
@@ -277,6 +291,27 @@ class Robot:
 
         return fd_mimic
 
+    def damping_rate(self, q=None) -> float:
+        r"""Return the fastest relaxation rate of the damping [1/s].
+
+        The largest eigenvalue of :math:`M(q)^{-1} D`: under a held
+        torque the joint velocities relax at this rate. A sampled-data loop
+        whose period ``dt`` is not well below :math:`1/\lambda` cannot
+        compensate the damping it sees only at the samples (URDFs written
+        for Gazebo often give damping far above their link inertias).
+
+        Args:
+            q: Configuration, shape (nq,); neutral if omitted.
+        """
+        if not self._has_damping:
+            return 0.0
+        M = self.mass_matrix(self.neutral() if q is None else q)
+        L = np.linalg.cholesky(M)
+        Linv = np.linalg.inv(L)
+        # M^-1 D is similar to the symmetric L^-1 D L^-T.
+        S = Linv @ (self.damping[:, None] * Linv.T)
+        return float(np.linalg.eigvalsh(S)[-1])
+
     # ------------------------------------------------------------------
     # Configuration space
     def difference(self, q0, q1) -> np.ndarray:
@@ -294,7 +329,9 @@ class Robot:
         """Return ``q`` moved along the tangent vector ``dv``, shape (nq,)."""
         if self.is_euclidean:
             return q + dv
-        return pin.integrate(self.model, q, dv)
+        return pin.integrate(
+            self.model, np.asarray(q, dtype=float), np.asarray(dv, dtype=float)
+        )
 
     # ------------------------------------------------------------------
     def _q(self, q) -> np.ndarray:

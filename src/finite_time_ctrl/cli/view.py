@@ -1,0 +1,156 @@
+"""``ftc view``: watch saved rollouts live in a browser, or as an HTML page."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    """Register ``ftc view``."""
+    p = sub.add_parser(
+        "view",
+        help="replay saved rollouts (.npz) in a browser",
+        description=(
+            "Replay rollouts saved by `ftc paper` or Rollout.save: live, "
+            "served on 127.0.0.1 until Ctrl-C, or written as a "
+            "self-contained HTML page with --html. Several rollouts play "
+            "side by side."
+        ),
+    )
+    p.add_argument("rollouts", nargs="+", type=Path, metavar="ROLLOUT.npz")
+    p.add_argument(
+        "--html",
+        type=Path,
+        metavar="FILE",
+        help="write a self-contained page to FILE instead of serving",
+    )
+    p.add_argument(
+        "--robot",
+        metavar="NAME_OR_URDF",
+        help="the robot simulated (default: from the rollout's settings)",
+    )
+    p.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="directory searched for package:// meshes (repeatable)",
+    )
+    p.add_argument(
+        "--speed",
+        type=_positive,
+        default=1.0,
+        help="simulation seconds per second (default: 1)",
+    )
+    p.add_argument(
+        "--fps",
+        type=_positive,
+        default=30.0,
+        help="frames drawn per second (default: 30)",
+    )
+    p.add_argument(
+        "--port",
+        type=_port,
+        default=7000,
+        help="first port tried; the next free one is used if "
+        "it is taken (default: 7000)",
+    )
+    p.add_argument(
+        "--no-ghost",
+        action="store_true",
+        help="do not draw the translucent robot at q_d",
+    )
+    p.add_argument(
+        "--no-traces",
+        action="store_true",
+        help="do not draw the end-effector paths",
+    )
+    p.add_argument(
+        "--once",
+        action="store_true",
+        help="play once and exit instead of looping",
+    )
+    p.add_argument(
+        "--no-wait",
+        action="store_true",
+        help="start playing without waiting for a browser",
+    )
+    p.set_defaults(func=run)
+
+
+def _positive(text: str) -> float:
+    """Parse a finite number > 0 (argparse reports the error)."""
+    import argparse
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0; got {text!r}"
+        )
+    return value
+
+
+def _port(text: str) -> int:
+    """Parse a TCP port, 0 to 65535 (argparse reports the error)."""
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer in [0, 65535] (0: any free port); got "
+            f"{text!r}"
+        )
+    return value
+
+
+def run(args) -> int:
+    """Serve or write the replay."""
+    from ..rollout import Rollout
+    from ..viewer import export_html, serve
+    from ..viewer.robots import robot_for_rollout
+
+    rollouts = {}
+    for path in args.rollouts:
+        try:
+            rollouts[path.stem] = Rollout.load(path)
+        except ValueError as err:  # not a rollout (.npz of something else)
+            print(f"ftc view: error: {err}", file=sys.stderr)
+            return 2
+    first = next(iter(rollouts.values()))
+    robot = robot_for_rollout(first, args.robot, package_dirs=args.package_dir)
+    ghost = not args.no_ghost
+    traces = not args.no_traces
+    if args.html:
+        out = export_html(
+            robot,
+            rollouts,
+            args.html,
+            fps=args.fps,
+            speed=args.speed,
+            ghost=ghost if args.no_ghost else "auto",
+            traces=traces,
+        )
+        size = out.stat().st_size / 1e6
+        print(f"wrote {out} ({size:.2f} MB): open it in a browser")
+        return 0
+    serve(
+        robot,
+        rollouts,
+        port=args.port,
+        speed=args.speed,
+        fps=args.fps,
+        ghost=ghost,
+        traces=traces,
+        once=args.once,
+        wait=not args.no_wait,
+        echo=lambda line: print(line, flush=True),
+    )
+    return 0

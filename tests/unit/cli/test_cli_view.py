@@ -1,0 +1,179 @@
+"""``ftc view`` and ``ftc paper --html``: pages written, servers cleaned up.
+
+The live server is checked from outside, as a user would meet it: ``ftc
+view`` runs in a subprocess, its printed URL must answer, and after SIGINT
+(Ctrl-C) or SIGTERM the process must be gone with no child left and its
+port free.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import sys
+import types
+import urllib.request
+
+import numpy as np
+import pytest
+
+import finite_time_ctrl as ftc
+from finite_time_ctrl.cli import main
+from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.viewer_testing import children, port_is_free, start_view
+
+GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
+
+
+@pytest.fixture(scope="module")
+def saved_rollout(tmp_path_factory):
+    arm = ftc.load_robot("paper_2dof")
+    r = ftc.simulate(
+        arm,
+        ftc.FIDC(arm, a1=0.5, **GAINS),
+        PaperTrajectory(),
+        [2.0, -1.0],
+        t_final=1.0,
+        dt=1e-3,
+    )
+    return r.save(tmp_path_factory.mktemp("rollouts") / "FIDC.npz")
+
+
+def test_view_html_writes_the_page_and_says_where(
+    saved_rollout, tmp_path, capsys
+):
+    out = tmp_path / "page.html"
+    assert main(["view", str(saved_rollout), "--html", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"wrote {out}" in printed and out.is_file()
+    assert '"labels": ["FIDC"]' in out.read_text()
+
+
+def test_view_of_an_unknown_robot_says_how_to_fix_it(tmp_path, capsys):
+    z = np.zeros((2, 2))
+    r = ftc.Rollout(
+        t=np.arange(2.0),
+        q=z,
+        v=z,
+        tau=z,
+        q_d=z,
+        v_d=z,
+        a_d=z,
+        e=z,
+        de=z,
+        settings={"dt": 1.0, "plant": "no_such"},
+    )
+    path = r.save(tmp_path / "r.npz")
+    assert main(["view", str(path), "--html", str(tmp_path / "x.html")]) == 2
+    assert "pass it: --robot NAME_OR_URDF" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv,match",
+    [
+        (
+            ["--fps", "0"],
+            "argument --fps: must be a finite number > 0; got '0'",
+        ),
+        (["--speed", "nan"], "argument --speed: must be a finite number > 0"),
+        (
+            ["--port", "70000"],
+            r"argument --port: must be an integer in "
+            r"\[0, 65535\]",
+        ),
+    ],
+)
+def test_view_options_are_checked(saved_rollout, capsys, argv, match):
+    with pytest.raises(SystemExit) as exc:
+        main(["view", str(saved_rollout), *argv])
+    assert exc.value.code == 2
+    assert re.search(match, capsys.readouterr().err)
+
+
+def test_view_of_a_file_that_is_not_a_rollout(tmp_path, capsys):
+    path = tmp_path / "junk.npz"
+    np.savez(path, a=np.zeros(3))
+    assert main(["view", str(path)]) == 2
+    assert "is not a finite_time_ctrl rollout" in capsys.readouterr().err
+
+
+def test_paper_html_writes_one_page_per_controller_and_all(
+    monkeypatch, tmp_path, capsys
+):
+    arm = ftc.load_robot("paper_2dof")
+    ctrl = ftc.FIDC(arm, a1=0.5, **GAINS)
+    short = ftc.simulate(
+        arm, ctrl, PaperTrajectory(), [2.0, -1.0], t_final=0.2, dt=1e-3
+    )
+    calls = []
+
+    def run_paper(out, figures=True, echo=print):
+        # Stands in for the lead's job: same signature, same return.
+        calls.append((out, figures))
+        return {name: short for name in ("FIDC", "IDC", "CTSM", "CFPD+")}
+
+    monkeypatch.setitem(
+        sys.modules,
+        "finite_time_ctrl.paper",
+        types.SimpleNamespace(run_paper=run_paper),
+    )
+    html_dir = tmp_path / "html"
+    assert (
+        main(
+            [
+                "paper",
+                "--out",
+                str(tmp_path / "out"),
+                "--no-figures",
+                "--html",
+                str(html_dir),
+            ]
+        )
+        == 0
+    )
+    assert calls == [(tmp_path / "out", False)]
+    assert sorted(p.name for p in html_dir.iterdir()) == [
+        "CFPD+.html",
+        "CTSM.html",
+        "FIDC.html",
+        "IDC.html",
+        "all.html",
+    ]
+    assert (
+        '"labels": ["FIDC", "IDC", "CTSM", "CFPD+"]'
+        in (html_dir / "all.html").read_text()
+    )
+    assert capsys.readouterr().out.count("open it in a browser") == 5
+
+
+@pytest.mark.parametrize(
+    "sig,extra",
+    [
+        (signal.SIGINT, ("--no-wait",)),  # Ctrl-C while streaming
+        (signal.SIGTERM, ("--no-wait",)),  # kill, while streaming
+        (signal.SIGINT, ()),  # Ctrl-C while waiting for a browser
+    ],
+)
+def test_view_serves_the_printed_url_and_leaves_nothing(
+    saved_rollout, sig, extra
+):
+    proc, url, port = start_view(saved_rollout, *extra)
+    try:
+        with urllib.request.urlopen(url, timeout=10) as resp:
+            assert resp.status == 200
+            assert "MeshCat.Viewer" in resp.read().decode()
+        # The server is a thread: no child process to orphan.
+        assert children(proc.pid) == []
+        assert not port_is_free(port)
+        proc.send_signal(sig)
+        # 130 = 128 + SIGINT: ftc's own "interrupted" exit, after cleanup.
+        assert proc.wait(timeout=20) == 130
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+    assert port_is_free(port)
+    with pytest.raises(OSError):
+        urllib.request.urlopen(url, timeout=2)
