@@ -28,6 +28,7 @@ from numpy import copysign, fabs
 from .controllers import CTSM, FIDC, IDC
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
+from .limits import check_reference
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
 from .simulate import (
@@ -35,6 +36,7 @@ from .simulate import (
     _divergence_message,
     _make_rollout,
     _rk4_constants,
+    _saturation_limit,
 )
 from .trajectories.base import Reference, Trajectory
 
@@ -63,6 +65,8 @@ def simulate_batch(
     dt: float,
     substeps: int = 1,
     throw: bool = True,
+    saturate: bool = False,
+    check_limits: str | None = None,
     n_threads: int | None = None,
 ) -> list[Rollout]:
     r"""Simulate N sampled-data tracking loops of one plant in lockstep.
@@ -98,6 +102,11 @@ def simulate_batch(
             ``rollout`` attribute is the list of all N rollouts. If False,
             return them, the failed ones with ``success=False``. A failed
             member stops; the others run on.
+        saturate: As in :func:`~finite_time_ctrl.simulate`: clip every
+            member's torque to the plant's URDF effort limits; each
+            ``Rollout.saturated`` marks its clipped samples.
+        check_limits: As in :func:`~finite_time_ctrl.simulate`: ``None``,
+            ``"warn"`` or ``"error"``, applied to every distinct reference.
         n_threads: OpenMP threads for Pinocchio's batched calls; defaults
             to :func:`default_threads` (the usable cores, at most N).
 
@@ -112,6 +121,8 @@ def simulate_batch(
         ValueError: If ``dt``, ``t_final``, ``substeps`` or ``n_threads``
             are invalid.
         SimulationError: If a member diverges and ``throw`` is True.
+        TrajectoryError: If ``check_limits="error"`` and a reference leaves
+            the limits.
     """
     if not isinstance(plant, Robot):
         raise TypeError(
@@ -151,6 +162,13 @@ def simulate_batch(
 
     t = np.arange(n_steps + 1) * dt
     refs = _references(trajectories, t)
+    if check_limits is not None:
+        for ref in {id(r): r for r in refs}.values():
+            check_reference(plant, ref, t, on_violation=check_limits)
+    limit = _saturation_limit(plant) if saturate else None
+    SAT = (
+        np.zeros((n_steps + 1, n, plant.nv), dtype=bool) if saturate else None
+    )
     # Time-major batch arrays: [k] is the (N, ·) slice of step k.
     ref_q = np.stack([r.q for r in refs], axis=1)
     ref_v = np.stack([r.v for r in refs], axis=1)
@@ -176,6 +194,8 @@ def simulate_batch(
             n_steps,
             substeps,
             dt,
+            limit,
+            SAT,
         )
 
     rollouts = []
@@ -196,9 +216,12 @@ def simulate_batch(
                 "t_final": float(n_steps * dt),
                 "q0": Q0[i].tolist(),
                 "v0": None if v0 is None else V0[i].tolist(),
+                "saturate": bool(saturate),
                 "batch": {"member": i, "size": n, "n_threads": n_threads},
             },
         )
+        if SAT is not None:
+            ro.saturated = np.ascontiguousarray(SAT[: int(n_done[i]), i])
         if i in failures:
             ro.success = False
             ro.status = 1
@@ -503,13 +526,15 @@ def _lockstep_loop(
     n_steps,
     substeps,
     dt,
-    torque_limit=None,
+    limit=None,
+    SAT=None,
 ):
     """Run the batch; return (samples done per member, {member: failure}).
 
-    The structure of simulate's ``_loop``, on (N, ·) arrays. A failed
-    member is frozen at its last stored state, so that it keeps the batch
-    arithmetic finite; its later samples are discarded.
+    The structure of simulate's ``_loop``, on (N, ·) arrays, including the
+    torque clip to ``limit`` (nv,) recorded in ``SAT`` (N+1, N, nv). A
+    failed member is frozen at its last stored state, so that it keeps the
+    batch arithmetic finite; its later samples are discarded.
     """
     n = Q.shape[0]
     h = dt / substeps
@@ -517,12 +542,11 @@ def _lockstep_loop(
     n_done = np.full(n, n_steps + 1)
     failures: dict[int, str] = {}
     TAU = np.empty((n, plant.nv))
-    if torque_limit is not None:
-        lo, hi = -torque_limit, torque_limit
     for k in range(n_steps + 1):
         tau = torque(Q, V, ref_q[k], ref_v[k], ref_a[k], TAU)
-        if torque_limit is not None:
-            tau = np.minimum(np.maximum(tau, lo), hi)
+        if limit is not None:
+            SAT[k] = np.abs(tau) > limit
+            tau = np.clip(tau, -limit, limit)
         QS[k] = Q
         VS[k] = V
         TAUS[k] = tau

@@ -33,6 +33,10 @@ def _assert_same(batch, single):
         np.testing.assert_allclose(
             b, s, rtol=0, atol=1e-12 * scale, err_msg=name
         )
+    if single.saturated is None:
+        assert batch.saturated is None
+    else:
+        np.testing.assert_array_equal(batch.saturated, single.saturated)
 
 
 def _paper_controllers(robot):
@@ -379,3 +383,46 @@ def test_default_threads_is_bounded_by_the_batch():
 
     assert default_threads(1) == 1
     assert 1 <= default_threads(1000) <= 1000
+
+
+def test_saturation_and_limit_checks_as_in_simulate(tmp_path, rng):
+    """saturate=True clips every member as simulate does, mask included;
+    check_limits is applied to the references."""
+    from finite_time_ctrl.exceptions import TrajectoryError
+    from finite_time_ctrl.trajectories import Quintic, Sinusoid
+
+    from ._urdf import arm_urdf, write
+
+    weak = ftc.load_robot(write(tmp_path, arm_urdf(effort="5")))
+    traj = Sinusoid(weak, 0.5, 3.0)
+    ctrls = [
+        ftc.FIDC(weak, Kp=50.0 * (1 + i), Kd=25.0, a1=0.5) for i in range(3)
+    ]
+    q0 = np.array([0.6, -0.6]) + 0.1 * rng.standard_normal((3, 2))
+    batch = ftc.simulate_batch(
+        weak, ctrls, traj, q0, t_final=1.0, dt=DT, saturate=True
+    )
+    for i in range(3):
+        single = ftc.simulate(
+            weak, ctrls[i], traj, q0[i], t_final=1.0, dt=DT, saturate=True
+        )
+        _assert_same(batch[i], single)
+        assert batch[i].settings["saturate"] is True
+    # Not vacuous: the limit was reached, and the torque never exceeded it.
+    assert all(ro.saturated.any() for ro in batch)
+    assert max(np.abs(ro.tau).max() for ro in batch) <= 5.0
+    unclipped = ftc.simulate_batch(weak, ctrls, traj, q0, t_final=1.0, dt=DT)
+    assert unclipped[0].saturated is None
+    assert np.abs(unclipped[0].tau).max() > 5.0
+
+    far = Quintic(weak, [0.0, 0.0], offset=[3.5, 0.0], duration=1.0)
+    with pytest.raises(TrajectoryError, match="position limits"):
+        ftc.simulate_batch(
+            weak,
+            ctrls[0],
+            [traj, far, traj],
+            q0,
+            t_final=1.0,
+            dt=DT,
+            check_limits="error",
+        )
