@@ -93,6 +93,17 @@ class Robot:
         self._has_damping = bool(np.any(self._damping != 0.0))
         self._fd = self._forward_function()
 
+    def __getstate__(self):
+        """Pickle without the bound forward-dynamics kernel (a closure)."""
+        state = self.__dict__.copy()
+        state.pop("_fd", None)
+        return state
+
+    def __setstate__(self, state):
+        """Restore a pickled robot and rebind its kernel."""
+        self.__dict__.update(state)
+        self._fd = self._forward_function()
+
     # ------------------------------------------------------------------
     # Sizes and limits
     @property
