@@ -22,10 +22,13 @@ import os
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
-from numpy import copysign, fabs
 
-from .controllers import CTSM, FIDC, IDC
+from ._batch_kernels import (
+    _batched_forward,
+    _batched_torque,
+    _rk4_euclidean,
+    _rk4_lie_group,
+)
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
 from .limits import check_reference
@@ -35,7 +38,6 @@ from .simulate import (
     _check_inputs,
     _divergence_message,
     _make_rollout,
-    _rk4_constants,
     _saturation_limit,
 )
 from .trajectories.base import Reference, Trajectory
@@ -284,231 +286,6 @@ def _references(trajectories, t):
             cache[id(tr)] = tr.sample(t)
         out.append(cache[id(tr)])
     return out
-
-
-# ----------------------------------------------------------------------
-# Torque: one vectorised law for FIDC, IDC, CTSM; member by member else.
-def _same(values):
-    first = values[0]
-    return all(np.array_equal(first, x) for x in values[1:])
-
-
-def _stack(values):
-    """A gain shared by all members stays (nv,); else stack to (N, nv)."""
-    return values[0] if _same(values) else np.stack(values)
-
-
-def _batched_torque(controllers, n_threads):
-    """Return ``torque(Q, V, QD, VD, AD, out) -> (N, nv)`` for the batch."""
-    c0 = controllers[0]
-    kind = type(c0)
-    robot = c0.robot
-    uniform = (
-        kind in (FIDC, IDC, CTSM)
-        and all(type(c) is kind and c.robot is robot for c in controllers)
-        and robot.is_euclidean
-    )
-    if uniform and kind is FIDC:
-        uniform = _same([c.a1 for c in controllers]) and _same(
-            [c.a2 for c in controllers]
-        )
-    if uniform and kind is CTSM:
-        uniform = _same([c.gamma for c in controllers]) and _same(
-            [c.r for c in controllers]
-        )
-    if not uniform:
-        return _member_torque(controllers)
-
-    model = robot.model
-    pool = pin.ModelPool(model, n_threads)
-    rnea = pin.rneaInParallel
-    damped = robot._has_damping
-    D = robot.damping
-
-    def finish(Q, V, A, out):
-        # One RNEA per member, Eq. (1) with a_cmd, then + D v.
-        rnea(n_threads, pool, Q.T, V.T, A.T, out.T)
-        if damped:
-            out += D * V
-        return out
-
-    # Each law repeats its controller's compute_torque operation for
-    # operation (controllers/fidc.py, idc.py, ctsm.py), on (N, nv) arrays.
-    if kind is FIDC:
-        Kp = _stack([c.Kp for c in controllers])
-        Kd = _stack([c.Kd for c in controllers])
-        a1, a2 = c0._a1, c0._a2
-
-        def fidc(Q, V, QD, VD, AD, out):
-            E = Q - QD
-            dE = V - VD
-            A = (
-                AD
-                - copysign(Kp * fabs(E) ** a1, E)
-                - copysign(Kd * fabs(dE) ** a2, dE)
-            )
-            return finish(Q, V, A, out)
-
-        return fidc
-    if kind is IDC:
-        Kp = _stack([c.Kp for c in controllers])
-        Kd = _stack([c.Kd for c in controllers])
-
-        def idc(Q, V, QD, VD, AD, out):
-            A = AD - Kp * (Q - QD) - Kd * (V - VD)
-            return finish(Q, V, A, out)
-
-        return idc
-    beta = _stack([c.beta for c in controllers])
-    k1 = _stack([c.k1 for c in controllers])
-    k2 = _stack([c.k2 for c in controllers])
-    ibg = _stack([c._inv_beta_gamma for c in controllers])
-    gamma, tmg, r = c0.gamma, c0._two_minus_gamma, c0._r
-
-    def ctsm(Q, V, QD, VD, AD, out):
-        E = Q - QD
-        dE = V - VD
-        adE = fabs(dE)
-        S = E + copysign(beta * adE**gamma, dE)
-        A = AD - (
-            copysign(ibg * adE**tmg, dE)
-            + k1 * S
-            + copysign(k2 * fabs(S) ** r, S)
-        )
-        return finish(Q, V, A, out)
-
-    return ctsm
-
-
-def _member_torque(controllers):
-    laws = [c.compute_torque for c in controllers]
-
-    def member_torque(Q, V, QD, VD, AD, out):
-        for i, law in enumerate(laws):
-            out[i] = law(Q[i], V[i], QD[i], VD[i], AD[i])
-        return out
-
-    return member_torque
-
-
-# ----------------------------------------------------------------------
-# Plant: one abaInParallel per RK4 stage, or member by member for mimics.
-def _batched_forward(plant, n, n_threads):
-    """Return ``fd(Q, V, TAU) -> (N, nv)`` and the failed members.
-
-    The function returns ``(A, bad)`` with ``bad`` a list of members whose
-    mass matrix is not positive definite (only for mimic plants).
-    """
-    if plant.has_mimic and plant.nv == 2:
-        return _mimic_2dof_forward(plant)
-    if plant.has_mimic:
-        single = plant._fd
-        nv = plant.nv
-
-        def fd_members(Q, V, TAU):
-            A = np.zeros((Q.shape[0], nv))
-            bad = []
-            for i in range(Q.shape[0]):
-                try:
-                    A[i] = single(Q[i], V[i], TAU[i])
-                except np.linalg.LinAlgError:
-                    bad.append(i)
-            return A, bad
-
-        return fd_members
-    pool = pin.ModelPool(plant.model, n_threads)
-    aba = pin.abaInParallel
-    damped = plant._has_damping
-    D = plant.damping
-    no_failure: list[int] = []
-
-    def fd(Q, V, TAU):
-        A = np.empty(V.shape)
-        if damped:
-            TAU = TAU - D * V
-        aba(n_threads, pool, Q.T, V.T, TAU.T, A.T)
-        return A, no_failure
-
-    return fd
-
-
-def _mimic_2dof_forward(plant):
-    """Forward dynamics of N members of a 2-DOF mimic plant.
-
-    CRBA and the nonlinear effects member by member (ABA refuses mimic
-    joints and has no batched twin for them), then the closed-form 2x2
-    solve of ``robot._solve_spd`` on all members at once: the same
-    floating-point operations in the same order, so the same bits.
-    """
-    model, data = plant.model, plant.data
-    nle = pin.nonLinearEffects
-    if plant._crba_upper_only:
-
-        def crba(model, data, q):
-            return plant._crba(q)
-    else:
-        crba = pin.crba
-    damped = plant._has_damping
-    D = plant.damping
-
-    def fd_mimic_2dof(Q, V, TAU):
-        n = Q.shape[0]
-        M = np.empty((n, 2, 2))
-        H = np.empty((n, 2))
-        for i in range(n):
-            M[i] = crba(model, data, Q[i])
-            H[i] = nle(model, data, Q[i], V[i])
-        B = TAU - D * V - H if damped else TAU - H
-        m00, m01, m10, m11 = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
-        det = m00 * m11 - m01 * m10
-        ok = (m00 > 0.0) & (det > 0.0)
-        det = np.where(ok, det, 1.0)
-        b0, b1 = B[:, 0], B[:, 1]
-        A = np.empty((n, 2))
-        A[:, 0] = (m11 * b0 - m01 * b1) / det
-        A[:, 1] = (m00 * b1 - m10 * b0) / det
-        if ok.all():
-            return A, []
-        bad = np.flatnonzero(~ok).tolist()
-        A[bad] = 0.0
-        return A, bad
-
-    return fd_mimic_2dof
-
-
-def _rk4_euclidean(plant, fd, q, v, tau, h):
-    """Simulate's ``_rk4_euclidean`` on (N, n) arrays, op for op."""
-    hh, h, h6, two = _rk4_constants(h)
-    a1, b1 = fd(q, v, tau)
-    v2 = v + hh * a1
-    a2, b2 = fd(q + hh * v, v2, tau)
-    v3 = v + hh * a2
-    a3, b3 = fd(q + hh * v2, v3, tau)
-    v4 = v + h * a3
-    a4, b4 = fd(q + h * v3, v4, tau)
-    q_next = q + h6 * (v + two * (v2 + v3) + v4)
-    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
-    return q_next, v_next, b1 + b2 + b3 + b4
-
-
-def _rk4_lie_group(plant, fd, q, v, tau, h):
-    """Simulate's ``_rk4_lie_group`` on (N, ·) arrays, op for op."""
-    model, integrate = plant.model, pin.integrate
-
-    def step(Q, DV):
-        return np.array([integrate(model, x, d) for x, d in zip(Q, DV)])
-
-    hh, h, h6, two = _rk4_constants(h)
-    a1, b1 = fd(q, v, tau)
-    v2 = v + hh * a1
-    a2, b2 = fd(step(q, hh * v), v2, tau)
-    v3 = v + hh * a2
-    a3, b3 = fd(step(q, hh * v2), v3, tau)
-    v4 = v + h * a3
-    a4, b4 = fd(step(q, h * v3), v4, tau)
-    q_next = step(q, h6 * (v + two * (v2 + v3) + v4))
-    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
-    return q_next, v_next, b1 + b2 + b3 + b4
 
 
 # ----------------------------------------------------------------------
