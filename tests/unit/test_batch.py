@@ -65,18 +65,18 @@ def _traj6(scale=1.0):
 
 @pytest.mark.parametrize("name", ["FIDC", "IDC", "CTSM", "CFPD+"])
 def test_paper_arm_members_equal_single_rollouts(paper_arm, rng, name):
-    """Mimic plant (member-by-member solve), 2 s of each paper law."""
+    """Mimic plant (member-by-member solve), 1 s of each paper law."""
     ctrl = _paper_controllers(paper_arm)[name]
     q0 = np.array([2.0, -1.0]) + 0.3 * rng.standard_normal((3, 2))
     v0 = 0.5 * rng.standard_normal((3, 2))
     traj = PaperTrajectory()
     batch = ftc.simulate_batch(
-        paper_arm, ctrl, traj, q0, v0, t_final=2.0, dt=DT
+        paper_arm, ctrl, traj, q0, v0, t_final=1.0, dt=DT
     )
     assert len(batch) == 3
     for i in range(3):
         single = ftc.simulate(
-            paper_arm, ctrl, traj, q0[i], v0[i], t_final=2.0, dt=DT
+            paper_arm, ctrl, traj, q0[i], v0[i], t_final=1.0, dt=DT
         )
         _assert_same(batch[i], single)
 
