@@ -7,6 +7,7 @@ three controllers it is compared with.
 
 from . import metrics, trajectories
 from ._sig import sig
+from .batch import simulate_batch
 from .controllers import CTSM, FIDC, IDC, CFPDPlus, Controller
 from .exceptions import (
     FiniteTimeCtrlError,
@@ -53,5 +54,6 @@ __all__ = [
     "metrics",
     "sig",
     "simulate",
+    "simulate_batch",
     "trajectories",
 ]

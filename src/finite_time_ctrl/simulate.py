@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from .controllers.base import Controller
 from .exceptions import ShapeError, SimulationError
@@ -89,7 +90,8 @@ def simulate(
     TAU = np.empty((n_steps + 1, plant.nv))
     torque = controller.compute_torque
     step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
-    fd = plant._forward
+    # The plant's cheapest forward dynamics (a bare ABA where it can be).
+    fd = plant._fd
     # A diverging plant is detected below and reported by joint and time;
     # NumPy's overflow warnings on the way there would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
@@ -157,7 +159,12 @@ def _loop(
     limit=None,
     SAT=None,
 ):
-    """Run the sampled-data loop; return (samples done, failure or None)."""
+    """Run the sampled-data loop; return (samples done, failure or None).
+
+    ``limit``: None, or the per-joint bound (nv,) the held torque is clipped
+    to, ``[-limit, limit]``, right after the law; ``SAT[k]`` then records
+    which joints were clipped at sample k.
+    """
     h = dt / substeps
     ref_q, ref_v, ref_a = ref
     for k in range(n_steps + 1):
@@ -178,7 +185,10 @@ def _loop(
                 f"the plant's mass matrix stopped being positive definite "
                 f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
             )
-        if not math.isfinite(v @ v + q @ q):
+        # A non-finite q can only come from a non-finite velocity or
+        # acceleration, which reaches v in the same RK4 step: v alone is
+        # checked (and v @ v also overflows once |v| > 1e154).
+        if not math.isfinite(v @ v):
             return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
     return n_steps + 1, None
 
@@ -245,32 +255,59 @@ def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
     return n_steps
 
 
+# NumPy converts a Python float operand into an array on every call (0.15
+# us, half the cost of the operation on a short vector); the RK4 constants
+# are therefore kept as 0-d arrays, made once per step size. Same doubles,
+# same products: the results are unchanged bit for bit.
+_RK4_CONSTANTS: dict = {}
+
+
+def _rk4_constants(h):
+    """Return (h/2, h, h/6, 2) as 0-d arrays, cached by ``h``."""
+    c = _RK4_CONSTANTS.get(h)
+    if c is None:
+        if len(_RK4_CONSTANTS) > 64:
+            _RK4_CONSTANTS.clear()
+        c = tuple(np.array(x) for x in (0.5 * h, h, h / 6.0, 2.0))
+        _RK4_CONSTANTS[h] = c
+    return c
+
+
 def _rk4_euclidean(plant, fd, q, v, tau, h):
-    """One RK4 step of (q, v) for nq == nv, where q moves by addition."""
+    """One RK4 step of (q, v) for nq == nv, where q moves by addition.
+
+    The textbook tableau, operation for operation: a folded form (the
+    stage slopes of q are the stage velocities) saves two NumPy calls but
+    rounds differently, and the finite-time laws amplify round-off near
+    zero error (docs/performance.md), so rollouts would no longer match the
+    textbook loop to 1e-12.
+    """
+    hh, h, h6, two = _rk4_constants(h)
     a1 = fd(q, v, tau)
-    v2 = v + (0.5 * h) * a1
-    a2 = fd(q + (0.5 * h) * v, v2, tau)
-    v3 = v + (0.5 * h) * a2
-    a3 = fd(q + (0.5 * h) * v2, v3, tau)
+    v2 = v + hh * a1
+    a2 = fd(q + hh * v, v2, tau)
+    v3 = v + hh * a2
+    a3 = fd(q + hh * v2, v3, tau)
     v4 = v + h * a3
     a4 = fd(q + h * v3, v4, tau)
-    q_next = q + (h / 6.0) * (v + 2.0 * (v2 + v3) + v4)
-    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    q_next = q + h6 * (v + two * (v2 + v3) + v4)
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next
 
 
 def _rk4_lie_group(plant, fd, q, v, tau, h):
     """One RK4 step with every stage's configuration on the Lie group."""
-    integrate = plant.integrate
+    model, integrate = plant.model, pin.integrate
+    hh, h, h6, two = _rk4_constants(h)
     a1 = fd(q, v, tau)
-    v2 = v + (0.5 * h) * a1
-    a2 = fd(integrate(q, (0.5 * h) * v), v2, tau)
-    v3 = v + (0.5 * h) * a2
-    a3 = fd(integrate(q, (0.5 * h) * v2), v3, tau)
+    v2 = v + hh * a1
+    a2 = fd(integrate(model, q, hh * v), v2, tau)
+    v3 = v + hh * a2
+    a3 = fd(integrate(model, q, hh * v2), v3, tau)
     v4 = v + h * a3
-    a4 = fd(integrate(q, h * v3), v4, tau)
-    q_next = integrate(q, (h / 6.0) * (v + 2.0 * (v2 + v3) + v4))
-    v_next = v + (h / 6.0) * (a1 + 2.0 * (a2 + a3) + a4)
+    a4 = fd(integrate(model, q, h * v3), v4, tau)
+    q_next = integrate(model, q, h6 * (v + two * (v2 + v3) + v4))
+    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next
 
 

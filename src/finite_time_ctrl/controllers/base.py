@@ -58,6 +58,9 @@ class Controller(abc.ABC):
         self.robot = robot
         self._model = robot.model
         self._data = robot.data
+        # Read once by the hot path of compute_torque: plain subtraction
+        # for e where nq == nv.
+        self._euclidean = robot.is_euclidean
 
     def torque(self, q, v, q_d, v_d, a_d) -> np.ndarray:
         """Return the joint torque, shape (nv,), [N m].

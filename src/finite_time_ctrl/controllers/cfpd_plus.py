@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from numpy import copysign, fabs
 
-from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -54,14 +54,22 @@ class CFPDPlus(Controller):
         else:
             self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
         self._zero_v = np.zeros(nv)
+        # 0-d exponents for the hot path (see FIDC); fixed at construction.
+        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (19), shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        C = pin.computeCoriolisMatrix(self._model, self._data, q, v)
-        tau = C @ v_d
-        tau += pin.rnea(self._model, self._data, q, self._zero_v, a_d)
-        tau -= self.Kp * sig(e, self.a1) + self.Kd * sig(de, self.a2)
+        model, data = self._model, self._data
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(model, q_d, q)
+        de = v - v_d
+        tau = pin.computeCoriolisMatrix(model, data, q, v) @ v_d
+        tau += pin.rnea(model, data, q, self._zero_v, a_d)
+        tau -= copysign(self.Kp * fabs(e) ** self._a1, e) + copysign(
+            self.Kd * fabs(de) ** self._a2, de
+        )
         if self.robot._has_damping:
             tau += self.robot.damping * v_d
         return tau

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pinocchio as pin
+from numpy import copysign, fabs
 
 from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
@@ -53,6 +55,8 @@ class CTSM(Controller):
         self.k2 = diagonal_gain(k2, nv, "k2", _WHERE)
         self.r = exponent_in(r, 0.0, 1.0, "r", _WHERE)
         self._inv_beta_gamma = 1.0 / (self.beta * self.gamma)
+        # 0-d exponent for the hot path (see FIDC); fixed at construction.
+        self._r = np.array(self.r)
         self._two_minus_gamma = 2.0 - self.gamma
 
     def sliding_variable(self, e, de):
@@ -66,16 +70,22 @@ class CTSM(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (18) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        s = e + self.beta * sig(de, self.gamma)
+        # beta, k2, 1/(beta gamma) > 0: c Sig(x)^a = copysign(c |x|^a, x).
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        de = v - v_d
+        ade = fabs(de)
+        s = e + copysign(self.beta * ade**self.gamma, de)
         a_cmd = a_d - (
-            self._inv_beta_gamma * sig(de, self._two_minus_gamma)
+            copysign(self._inv_beta_gamma * ade**self._two_minus_gamma, de)
             + self.k1 * s
-            + self.k2 * sig(s, self.r)
+            + copysign(self.k2 * fabs(s) ** self._r, s)
         )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:
-            tau = tau + self.robot.damping * v
+            tau += self.robot.damping * v
         return tau
 
     def _gains(self):

@@ -6,8 +6,8 @@ import warnings
 
 import numpy as np
 import pinocchio as pin
+from numpy import copysign, fabs
 
-from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -69,6 +69,10 @@ class FIDC(Controller):
                     UserWarning,
                     stacklevel=2,
                 )
+        # The hot path reads the exponents as 0-d arrays: NumPy converts a
+        # Python float operand on every call, which costs half the power.
+        # Build a new controller to change them.
+        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
@@ -77,11 +81,23 @@ class FIDC(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        e, de = self._errors(q, v, q_d, v_d)
-        a_cmd = a_d - self.Kp * sig(e, self.a1) - self.Kd * sig(de, self.a2)
+        # The hot path of every rollout: each NumPy call on a short vector
+        # costs about as much as the RNEA itself, so the feedback is written
+        # with as few of them as possible. Kp > 0, hence
+        # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        de = v - v_d
+        a_cmd = (
+            a_d
+            - copysign(self.Kp * fabs(e) ** self._a1, e)
+            - copysign(self.Kd * fabs(de) ** self._a2, de)
+        )
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:
-            tau = tau + self.robot.damping * v
+            tau += self.robot.damping * v
         return tau
 
     def _gains(self):
