@@ -489,7 +489,7 @@ def main(argv=None):
         + (
             ""
             if args.repeat == 9 or args.quick
-            else f" --repeat " f"{args.repeat}"
+            else f" --repeat {args.repeat}"
         ),
     }
     records = run(args.repeat, args.min_time, args.only)

@@ -108,9 +108,21 @@ def load_robot(
                 f"viscous_friction[{i}]={float(f[i])!r}"
             )
         damping = damping + f
-    return Robot(
+    robot = Robot(
         model, name=name, urdf_path=urdf, package_dirs=dirs, damping=damping
     )
+    if urdf is not None:
+        # How to build this robot again: Robot pickles models with mimic
+        # joints through it (Pinocchio cannot, see Robot.__getstate__).
+        robot._recipe = {
+            "name_or_path": str(Path(urdf).resolve()),
+            "package_dirs": dirs,
+            "locked_joints": tuple(locked_joints),
+            "q_locked": None if q_locked is None else np.array(q_locked),
+            "viscous_friction": viscous_friction,
+            "strict": strict,
+        }
+    return robot
 
 
 def _resolve(name_or_path):

@@ -94,13 +94,46 @@ class Robot:
         self._fd = self._forward_function()
 
     def __getstate__(self):
-        """Pickle without the bound forward-dynamics kernel (a closure)."""
+        """Pickle without the bound forward-dynamics kernel (a closure).
+
+        Pinocchio 4.1 serialises a model with mimic joints into one whose
+        RNEA crashes the interpreter (pickle, ``saveToString`` and
+        ``saveToXML`` alike). Such a robot is pickled as the recipe
+        :func:`~finite_time_ctrl.load_robot` kept (the URDF and the load
+        options) and rebuilt from it.
+
+        Raises:
+            TypeError: If the model has mimic joints and was not loaded
+                from a URDF by ``load_robot``.
+        """
+        if self.has_mimic:
+            recipe = getattr(self, "_recipe", None)
+            if recipe is None:
+                raise TypeError(
+                    f"cannot pickle {self!r}: it has mimic joints and was "
+                    "built from a pin.Model, and Pinocchio's serialisation "
+                    "of mimic joints yields a model that crashes; load it "
+                    "with finite_time_ctrl.load_robot(urdf_path), which can "
+                    "be pickled, or build it in each worker process"
+                )
+            return {
+                "_recipe": recipe,
+                "name": self.name,
+                "damping": self.damping,
+            }
         state = self.__dict__.copy()
         state.pop("_fd", None)
         return state
 
     def __setstate__(self, state):
         """Restore a pickled robot and rebind its kernel."""
+        if "_recipe" in state and "model" not in state:
+            from .loading import load_robot
+
+            self.__dict__.update(load_robot(**state["_recipe"]).__dict__)
+            self.name = state["name"]
+            self.damping = state["damping"]
+            return
         self.__dict__.update(state)
         self._fd = self._forward_function()
 
@@ -243,7 +276,8 @@ class Robot:
         """Return the acceleration of Eq. (1) under a torque, shape (nv,).
 
         ABA where Pinocchio allows it; for models with mimic joints, which
-        ``aba`` refuses, a Cholesky solve of CRBA against ``tau - h``.
+        ``aba`` refuses, a solve of CRBA against ``tau - h``: in closed form
+        for nv <= 2, else after a Cholesky test of positive definiteness.
 
         Args:
             q: Configuration, shape (nq,).

@@ -239,7 +239,7 @@ def test_a_diverging_member_stops_and_the_others_run_on(
     assert batch[1].message == "member 1: " + single1.message
 
     with pytest.raises(
-        ftc.SimulationError, match="1 of 3 members failed; " "member 1: "
+        ftc.SimulationError, match="1 of 3 members failed; member 1: "
     ) as info:
         ftc.simulate_batch(plant, ctrls, traj, q0, t_final=1.0, dt=DT)
     assert [ro.success for ro in info.value.rollout] == [True, False, True]
@@ -332,7 +332,7 @@ def test_sequences_must_have_one_entry_per_member(paper_arm, fidc):
 def test_sizes_and_settings_are_checked_like_simulate(paper_arm, fidc, arm6):
     q0 = np.zeros((2, 2))
     with pytest.raises(
-        ftc.ShapeError, match="the controller's robot has " "nq=6"
+        ftc.ShapeError, match="the controller's robot has nq=6"
     ):
         ftc.simulate_batch(
             paper_arm,
