@@ -30,7 +30,7 @@ from ._batch_kernels import (
     _rk4_lie_group,
 )
 from .controllers.base import Controller
-from .exceptions import ShapeError, SimulationError
+from .exceptions import SettingError, ShapeError, SimulationError
 from .limits import check_reference
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
@@ -120,7 +120,7 @@ def simulate_batch(
             a sequence of controllers or trajectories does not have length
             N, or a size does not match the plant.
         TypeError: If an argument is not a Robot, Controller or Trajectory.
-        ValueError: If ``dt``, ``t_final``, ``substeps`` or ``n_threads``
+        SettingError: If ``dt``, ``t_final``, ``substeps`` or ``n_threads``
             are invalid.
         SimulationError: If a member diverges and ``throw`` is True.
         TrajectoryError: If ``check_limits="error"`` and a reference leaves
@@ -158,7 +158,7 @@ def simulate_batch(
         or not isinstance(n_threads, int)
         or n_threads < 1
     ):
-        raise ValueError(
+        raise SettingError(
             f"n_threads must be an integer >= 1; got n_threads={n_threads!r}"
         )
 

@@ -32,6 +32,14 @@ class TrajectoryError(FiniteTimeCtrlError, ValueError):
     """A trajectory is ill-defined or violates the robot's limits."""
 
 
+class SettingError(FiniteTimeCtrlError, ValueError):
+    """A setting (dt, t_final, substeps, a tolerance, fps...) is invalid."""
+
+
+class RolloutFileError(FiniteTimeCtrlError, ValueError):
+    """A file is not a rollout written by ``Rollout.save``."""
+
+
 class SimulationError(FiniteTimeCtrlError, RuntimeError):
     """A rollout could not be completed.
 

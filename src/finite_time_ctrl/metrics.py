@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .exceptions import SettingError
 from .rollout import Rollout
 
 #: Tolerances [rad] of the settling times reported by :func:`joint_metrics`.
@@ -26,10 +27,10 @@ def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
         sample has ``|e| < tol``, or ``None`` if the last sample does not.
 
     Raises:
-        ValueError: If ``tol`` is not a number > 0.
+        SettingError: If ``tol`` is not a number > 0.
     """
     if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be a finite number > 0; got tol={tol!r}")
+        raise SettingError(f"tol must be a finite number > 0; got tol={tol!r}")
     inside = np.abs(rollout.e) < tol
     out = []
     for j in range(inside.shape[1]):

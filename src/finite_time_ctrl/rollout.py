@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .exceptions import RolloutFileError
+
 #: What to try when the plant diverges.
 DIVERGENCE_REMEDY = (
     "reduce dt or raise substeps, lower the gains, or check the model's "
@@ -116,13 +118,13 @@ class Rollout:
 
         Raises:
             FileNotFoundError: If the file does not exist.
-            ValueError: If the file is not a rollout.
+            RolloutFileError: If the file is not a rollout.
         """
         path = Path(path)
         with np.load(path, allow_pickle=False) as data:
             missing = [n for n in (*_ARRAYS, "meta") if n not in data.files]
             if missing:
-                raise ValueError(
+                raise RolloutFileError(
                     f"{path} is not a finite_time_ctrl rollout: it lacks "
                     f"{', '.join(missing)}"
                 )

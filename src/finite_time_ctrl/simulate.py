@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from .controllers.base import Controller
-from .exceptions import ShapeError, SimulationError
+from .exceptions import SettingError, ShapeError, SimulationError
 from .limits import check_reference
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
@@ -65,7 +65,7 @@ def simulate(
     Raises:
         ShapeError: If ``q0``, ``v0``, the trajectory or the controller's
             robot do not match the plant's sizes.
-        ValueError: If ``dt``, ``t_final`` or ``substeps`` are invalid.
+        SettingError: If ``dt``, ``t_final`` or ``substeps`` are invalid.
         SimulationError: If the plant diverges and ``throw`` is True.
         TrajectoryError: If ``check_limits="error"`` and the reference
             leaves the limits.
@@ -232,26 +232,28 @@ def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
             f"the plant has nq={plant.nq}, nv={plant.nv}"
         )
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite number > 0 [s]; got dt={dt!r}")
+        raise SettingError(
+            f"dt must be a finite number > 0 [s]; got dt={dt!r}"
+        )
     if not (
         isinstance(t_final, (int, float))
         and math.isfinite(t_final)
         and t_final > 0
     ):
-        raise ValueError(
+        raise SettingError(
             f"t_final must be a finite number > 0 [s]; got t_final={t_final!r}"
         )
     if isinstance(substeps, bool) or not isinstance(substeps, int):
-        raise ValueError(
+        raise SettingError(
             f"substeps must be an integer >= 1; got substeps={substeps!r}"
         )
     if substeps < 1:
-        raise ValueError(
+        raise SettingError(
             f"substeps must be an integer >= 1; got substeps={substeps}"
         )
     n_steps = round(t_final / dt)
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * t_final:
-        raise ValueError(
+        raise SettingError(
             f"t_final must be a positive integer multiple of dt; got "
             f"t_final={t_final!r}, dt={dt!r} (ratio {t_final / dt:.6g})"
         )

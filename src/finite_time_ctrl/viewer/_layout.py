@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import ShapeError
+from ..exceptions import SettingError, ShapeError
 from ..robot import Robot
 from ..rollout import Rollout
 from . import _scene
@@ -35,7 +35,7 @@ def as_rollout_dict(rollouts) -> dict[str, Rollout]:
 
     Raises:
         TypeError: If an item is not a :class:`Rollout`.
-        ValueError: If there is no rollout, or two share a label.
+        SettingError: If there is no rollout, or two share a label.
     """
     if isinstance(rollouts, Rollout):
         items = [(rollouts.controller_name or "rollout", rollouts)]
@@ -52,11 +52,11 @@ def as_rollout_dict(rollouts) -> dict[str, Rollout]:
                 f"{type(r).__name__}"
             )
     if not items:
-        raise ValueError("rollouts must hold at least one Rollout; got none")
+        raise SettingError("rollouts must hold at least one Rollout; got none")
     labels = [label for label, _ in items]
     dup = sorted({x for x in labels if labels.count(x) > 1})
     if dup:
-        raise ValueError(
+        raise SettingError(
             f"rollout labels must be unique; {', '.join(dup)} repeat: pass "
             "a dict {label: rollout}"
         )
@@ -144,7 +144,7 @@ def build(
         ShapeError: If a rollout does not match the robot.
         ModelError: If the robot cannot be drawn or ``ee_frame`` is
             unknown.
-        ValueError: If ``fps`` or ``speed`` is invalid.
+        SettingError: If ``fps`` or ``speed`` is invalid.
     """
     named = as_rollout_dict(rollouts)
     for label, r in named.items():

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
-from ..exceptions import ModelError, ShapeError
+from ..exceptions import ModelError, SettingError, ShapeError
 from ..robot import Robot
 
 #: RGBA of the translucent ghost drawn at the desired configuration.
@@ -45,7 +45,7 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
         Indices into ``t``, shape (F,), non-decreasing.
 
     Raises:
-        ValueError: If ``fps`` or ``speed`` is not a finite positive
+        SettingError: If ``fps`` or ``speed`` is not a finite positive
             number, or ``t`` is empty.
     """
     t = np.asarray(t, dtype=float)
@@ -55,7 +55,7 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
             and math.isfinite(value)
             and value > 0
         ):
-            raise ValueError(
+            raise SettingError(
                 f"{name} must be a finite number > 0; got {name}={value!r}"
             )
     if t.ndim != 1 or t.size == 0:

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import umsgpack
 
+from ..exceptions import SettingError
+
 _COMMANDS = (
     "set_object",
     "set_transform",
@@ -52,13 +54,13 @@ class SceneState:
                 ``DaeMeshGeometry``).
 
         Raises:
-            ValueError: If the command is not one of meshcat's five scene
+            SettingError: If the command is not one of meshcat's five scene
                 commands.
         """
         lowered = command.lower()
         kind = lowered.get("type")
         if kind not in _COMMANDS:
-            raise ValueError(
+            raise SettingError(
                 f"command type must be one of {', '.join(_COMMANDS)}; "
                 f"got {kind!r}"
             )

@@ -24,6 +24,7 @@ import pinocchio as pin
 import umsgpack
 from meshcat.geometry import threejs_type
 
+from ..exceptions import SettingError
 from ..robot import Robot
 from . import _layout, _scene
 from ._tree import SceneState
@@ -173,12 +174,12 @@ def export_html(
         ShapeError: If a rollout does not match the robot.
         ModelError: If the robot has no URDF or a mesh is missing, or
             ``ee_frame`` is not one of its frames.
-        ValueError: If ``fps``, ``speed`` or ``ghost`` is invalid.
+        SettingError: If ``fps``, ``speed`` or ``ghost`` is invalid.
     """
     if ghost == "auto":
         ghost = mesh_bytes(robot) <= GHOST_MESH_BUDGET
     elif not isinstance(ghost, bool):
-        raise ValueError(
+        raise SettingError(
             f"ghost must be True, False or 'auto'; got ghost={ghost!r}"
         )
     window = RecordingWindow()

@@ -7,6 +7,7 @@ import threading
 import time
 from contextlib import contextmanager
 
+from ..exceptions import SettingError
 from ..robot import Robot
 from ..rollout import Rollout
 from . import _layout
@@ -142,10 +143,10 @@ def play(
     Raises:
         ShapeError: If a rollout does not match the robot.
         ModelError: If the robot cannot be drawn.
-        ValueError: If ``speed``, ``fps`` or ``repeat`` is invalid.
+        SettingError: If ``speed``, ``fps`` or ``repeat`` is invalid.
     """
     if not (isinstance(repeat, int) and repeat >= 0):
-        raise ValueError(f"repeat must be an integer >= 0; got {repeat!r}")
+        raise SettingError(f"repeat must be an integer >= 0; got {repeat!r}")
     if isinstance(rollouts, Rollout):
         rollouts = {rollouts.controller_name or "rollout": rollouts}
     server = server or default_server()

@@ -25,7 +25,7 @@ import tornado.ioloop
 import tornado.web
 import tornado.websocket
 
-from ..exceptions import ViewerError
+from ..exceptions import SettingError, ViewerError
 from ._tree import SceneState
 
 _CLIENT_DIR = Path(meshcat.__file__).parent / "viewer" / "dist"
@@ -48,14 +48,14 @@ def bind_localhost(port: int, tries: int = PORT_TRIES):
 
     Raises:
         ViewerError: If every port tried is in use.
-        ValueError: If ``port`` is not in [0, 65535] or ``tries`` < 1.
+        SettingError: If ``port`` is not in [0, 65535] or ``tries`` < 1.
     """
     if not (isinstance(port, int) and 0 <= port <= 65535):
-        raise ValueError(
+        raise SettingError(
             f"port must be an integer in [0, 65535]; got {port!r}"
         )
     if tries < 1:
-        raise ValueError(f"tries must be >= 1; got {tries!r}")
+        raise SettingError(f"tries must be >= 1; got {tries!r}")
     last = min(65535, port + tries - 1) if port else 0
     for p in range(port, last + 1):
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)

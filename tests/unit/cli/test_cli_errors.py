@@ -1,0 +1,54 @@
+"""Bad input on the command line: one line on stderr, exit status 2."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+import finite_time_ctrl as ftc
+
+CASES = [
+    (["track", "paper_2dof", "--dt", "-1"], r"dt must be a finite number > 0"),
+    (
+        ["track", "paper_2dof", "--dt", "1e-3", "--t-final", "0.0105"],
+        r"integer multiple of dt",
+    ),
+    (["track", "pnda"], r"did you mean panda"),
+    (["view", "no_such_rollout.npz"], r"no_such_rollout\.npz"),
+]
+
+
+@pytest.mark.parametrize("argv, match", CASES, ids=lambda x: str(x)[:40])
+def test_bad_input_is_one_line_and_exit_2(argv, match, tmp_path):
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "finite_time_ctrl",
+            *argv,
+            *(["--out", str(tmp_path)] if argv[0] == "track" else []),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"ftc {argv[0]}: error:")
+    assert __import__("re").search(match, lines[0]), lines[0]
+
+
+def test_setting_errors_are_typed_and_value_errors(paper_arm):
+    ctrl = ftc.IDC(paper_arm, Kp=1.0, Kd=1.0)
+    traj = ftc.trajectories.PaperTrajectory()
+    with pytest.raises(ftc.SettingError, match="substeps"):
+        ftc.simulate(
+            paper_arm, ctrl, traj, [0, 0], t_final=1, dt=0.1, substeps=0
+        )
+    assert issubclass(ftc.SettingError, ValueError)
+    assert issubclass(ftc.RolloutFileError, ValueError)
