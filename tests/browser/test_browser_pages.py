@@ -11,13 +11,13 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl import viewer
-from finite_time_ctrl.trajectories import PaperTrajectory
 from finite_time_ctrl.viewer import _scene
 from tests.viewer_testing import (
     arm_pixel_fraction,
     changed_fraction,
     children,
     panda,
+    paper_rollout,
     port_is_free,
     rendered,
     shot,
@@ -27,7 +27,6 @@ from tests.viewer_testing import (
 )
 
 pytestmark = pytest.mark.browser
-GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
 
 
 @pytest.fixture(scope="module")
@@ -37,14 +36,7 @@ def arm():
 
 @pytest.fixture(scope="module")
 def rollout(arm):
-    return ftc.simulate(
-        arm,
-        ftc.FIDC(arm, a1=0.5, **GAINS),
-        PaperTrajectory(),
-        [2.0, -1.0],
-        t_final=2.0,
-        dt=1e-3,
-    )
+    return paper_rollout(arm, "FIDC", t_final=2.0)
 
 
 def _camera_distance(page):

@@ -45,15 +45,12 @@ def run(args) -> int:
 
     rollouts = run_paper(args.out, figures=not args.no_figures, echo=print)
     if args.html is not None:
-        _write_pages(rollouts, args.out, args.html)
+        _write_pages(rollouts, args.html)
     return 0
 
 
-def _write_pages(rollouts, out, directory) -> None:
+def _write_pages(rollouts, directory) -> None:
     """Write the viewer pages of the paper's rollouts."""
-    from ..rollout import Rollout
     from ..viewer import export_paper_html
 
-    if not rollouts:  # the rollouts saved in ``out`` instead
-        rollouts = {p.stem: Rollout.load(p) for p in sorted(out.glob("*.npz"))}
     export_paper_html(rollouts, directory, echo=print)

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import re
 import signal
-import sys
-import types
 import urllib.request
 
 import numpy as np
@@ -19,23 +17,17 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
-from finite_time_ctrl.trajectories import PaperTrajectory
-from tests.viewer_testing import children, port_is_free, start_view
-
-GAINS = dict(Kp=np.diag([50.0, 40.0]), Kd=np.diag([25.0, 20.0]))
+from tests.viewer_testing import (
+    children,
+    paper_rollout,
+    port_is_free,
+    start_view,
+)
 
 
 @pytest.fixture(scope="module")
 def saved_rollout(tmp_path_factory):
-    arm = ftc.load_robot("paper_2dof")
-    r = ftc.simulate(
-        arm,
-        ftc.FIDC(arm, a1=0.5, **GAINS),
-        PaperTrajectory(),
-        [2.0, -1.0],
-        t_final=1.0,
-        dt=1e-3,
-    )
+    r = paper_rollout(ftc.load_robot("paper_2dof"), "FIDC", t_final=1.0)
     return r.save(tmp_path_factory.mktemp("rollouts") / "FIDC.npz")
 
 
@@ -100,23 +92,17 @@ def test_view_of_a_file_that_is_not_a_rollout(tmp_path, capsys):
 def test_paper_html_writes_one_page_per_controller_and_all(
     monkeypatch, tmp_path, capsys
 ):
-    arm = ftc.load_robot("paper_2dof")
-    ctrl = ftc.FIDC(arm, a1=0.5, **GAINS)
-    short = ftc.simulate(
-        arm, ctrl, PaperTrajectory(), [2.0, -1.0], t_final=0.2, dt=1e-3
-    )
+    from finite_time_ctrl import paper
+
+    # The real job on 0.2 s instead of 5 s of the paper's setup.
+    full = paper.paper_rollouts
     calls = []
 
-    def run_paper(out, figures=True, echo=print):
-        # Stands in for the lead's job: same signature, same return.
-        calls.append((out, figures))
-        return {name: short for name in ("FIDC", "IDC", "CTSM", "CFPD+")}
+    def short():
+        calls.append(1)
+        return full(t_final=0.2)
 
-    monkeypatch.setitem(
-        sys.modules,
-        "finite_time_ctrl.paper",
-        types.SimpleNamespace(run_paper=run_paper),
-    )
+    monkeypatch.setattr(paper, "paper_rollouts", short)
     html_dir = tmp_path / "html"
     assert (
         main(
@@ -131,7 +117,7 @@ def test_paper_html_writes_one_page_per_controller_and_all(
         )
         == 0
     )
-    assert calls == [(tmp_path / "out", False)]
+    assert calls == [1]
     assert sorted(p.name for p in html_dir.iterdir()) == [
         "CFPD+.html",
         "CTSM.html",
