@@ -38,14 +38,15 @@ def get_argument_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     """Run ``ftc``; return the exit status (0 on success).
 
-    Errors of this library are printed as one line on stderr with exit
-    status 2; nothing else is swallowed.
+    Errors of this library and of the file system (a missing file, an
+    output path that is a file) are printed as one line on stderr with
+    exit status 2; nothing else is swallowed.
     """
     parser = get_argument_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (FiniteTimeCtrlError, FileNotFoundError) as err:
+    except (FiniteTimeCtrlError, OSError) as err:
         print(f"ftc {args.command}: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

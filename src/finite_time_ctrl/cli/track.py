@@ -195,6 +195,9 @@ def run(args) -> int:
     from ..loading import load_robot
     from ..simulate import simulate
 
+    # The output directory first: a path that cannot be written must fail
+    # before the rollout is computed, not after.
+    args.out.mkdir(parents=True, exist_ok=True)
     robot = load_robot(
         args.robot,
         package_dirs=args.package_dir,
@@ -235,7 +238,6 @@ def run(args) -> int:
         )
     for w in caught:
         print(f"ftc track: warning: {w.message}")
-    args.out.mkdir(parents=True, exist_ok=True)
     name = type(controller).__name__
     report = {
         "controllers": {

@@ -17,11 +17,13 @@ CASES = [
     ),
     (["track", "pnda"], r"did you mean panda"),
     (["view", "no_such_rollout.npz"], r"no_such_rollout\.npz"),
+    (["paper", "--no-figures", "--out", "a_file"], r"File exists.*a_file"),
 ]
 
 
 @pytest.mark.parametrize("argv, match", CASES, ids=lambda x: str(x)[:40])
 def test_bad_input_is_one_line_and_exit_2(argv, match, tmp_path):
+    (tmp_path / "a_file").write_text("the user's file")
     done = subprocess.run(
         [
             sys.executable,
@@ -41,6 +43,32 @@ def test_bad_input_is_one_line_and_exit_2(argv, match, tmp_path):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"ftc {argv[0]}: error:")
     assert __import__("re").search(match, lines[0]), lines[0]
+    assert (tmp_path / "a_file").read_text() == "the user's file"
+
+
+def test_track_checks_its_output_directory_before_simulating(tmp_path):
+    (tmp_path / "taken").write_text("x")
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "finite_time_ctrl",
+            "track",
+            "paper_2dof",
+            "--t-final",
+            "50",
+            "--out",
+            str(tmp_path / "taken"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    # 50 s of rollout would take ~2 s; the refusal comes before it, and
+    # nothing was printed about a finished rollout.
+    assert done.returncode == 2 and "File exists" in done.stderr
+    assert "reached t_final" not in done.stdout
 
 
 def test_setting_errors_are_typed_and_value_errors(paper_arm):
