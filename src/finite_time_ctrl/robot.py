@@ -36,7 +36,6 @@ class Robot:
         name: A human-readable name.
         urdf_path: The URDF the model came from, or ``None``.
         package_dirs: Directories searched for ``package://`` meshes.
-        damping: Viscous damping per velocity, shape (nv,), [N m s/rad].
     """
 
     def __init__(

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import inspect
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -28,9 +31,40 @@ def test_every_docs_page_is_in_the_index():
     for page in PAGES[1:]:
         if page.name != "index.md":
             assert f"({page.name})" in index, page.name
+            assert f"\n{page.stem}\n" in index, f"{page.name}: not in toctree"
 
 
 @pytest.mark.parametrize("name", ftc.__all__)
 def test_public_names_have_docstrings(name):
     obj = getattr(ftc, name)
     assert inspect.getdoc(obj), name
+
+
+def test_sphinx_builds_the_docs_without_a_warning(tmp_path):
+    """Every page and every docstring of the API reference renders: -W
+    turns Sphinx's warnings (a broken cross-reference, a malformed
+    docstring, a duplicate object) into errors."""
+    env = dict(os.environ, PYTHONWARNINGS="ignore::DeprecationWarning")
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-W",
+            "--keep-going",
+            "-q",
+            "-b",
+            "html",
+            str(ROOT / "docs"),
+            str(tmp_path / "html"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    api = (tmp_path / "html" / "api.html").read_text()
+    for name in ("FIDC", "simulate_batch", "load_robot", "export_html"):
+        assert name in api, name
