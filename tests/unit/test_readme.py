@@ -43,3 +43,21 @@ def test_quickstart_runs_and_its_comments_are_true(tmp_path, monkeypatch):
     assert (tmp_path / "fidc.html").read_text().startswith("<!DOCTYPE html>")
     [(robot, rollout)] = served
     assert isinstance(robot, Robot) and isinstance(rollout, Rollout)
+
+
+def test_every_python_block_of_the_readme_runs(tmp_path, monkeypatch):
+    """The README's other snippets (any robot, batched rollouts) run in
+    order after the quickstart, in one namespace, as a reader would."""
+    from finite_time_ctrl import Rollout, viewer
+
+    monkeypatch.setattr(viewer, "serve", lambda *a, **k: None)
+    monkeypatch.chdir(tmp_path)
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    assert len(blocks) >= 3
+    namespace: dict = {}
+    with contextlib.redirect_stdout(io.StringIO()):
+        for k, code in enumerate(blocks):
+            exec(compile(code, f"README block {k}", "exec"), namespace)
+    assert isinstance(namespace["rollout"], Rollout)
+    assert len(namespace["rollouts"]) == 256
+    assert all(r.success for r in namespace["rollouts"])
