@@ -15,7 +15,8 @@ EXAMPLES = sorted(
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
-def test_example_runs(script):
+def test_example_runs(script, tmp_path):
+    """Run in a scratch directory: what an example writes stays there."""
     env = dict(os.environ, FTC_HEADLESS="1", MPLBACKEND="Agg")
     done = subprocess.run(
         [sys.executable, str(script)],
@@ -24,6 +25,7 @@ def test_example_runs(script):
         env=env,
         timeout=300,
         check=False,
+        cwd=tmp_path,
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip()
