@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from . import _fast
 from .exceptions import ShapeError
 from .validation import refuse_floating_base
 
@@ -321,6 +322,9 @@ class Robot:
                 return aba(model, data, q, v, tau - D * v, world)
 
             return fd_damped
+        kernels = _fast.kernels
+        if kernels is not None and self.nv == 2:
+            return _mimic_2dof_compiled(kernels, model, data, crba, D)
         if self._has_damping:
 
             def fd_mimic_damped(q, v, tau):
@@ -398,6 +402,35 @@ class Robot:
     def __repr__(self) -> str:
         """Show the name and sizes."""
         return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"
+
+
+def _mimic_2dof_compiled(kernels, model, data, crba, D):
+    """Return the forward dynamics of a 2-DOF mimic model, solved in C.
+
+    ``_kernels.solve_spd2`` forms ``tau - D v - h`` (or ``tau - h``) and
+    solves with the closed form of :func:`_solve_spd`, the same operations
+    in the same order: the same bits, in one call instead of five.
+    """
+    nle, solve, empty = pin.nonLinearEffects, kernels.solve_spd2, np.empty
+    damping = D if bool(np.any(D != 0.0)) else None
+
+    def fd_mimic_2dof(q, v, tau):
+        M = crba(model, data, q)
+        h = nle(model, data, q, v)
+        a = empty(2)
+        try:
+            ok = solve(M, tau, h, damping, v, a)
+        except _fast.KERNEL_INPUT_ERRORS:  # e.g. a strided view of tau
+            b = tau - h if damping is None else tau - damping * v - h
+            return _solve_spd(M, b)
+        if ok:
+            return a
+        raise np.linalg.LinAlgError("Matrix is not positive definite")
+
+    # What simulate's compiled RK4 step (_kernels.rk4_step_mimic2) needs to
+    # do these operations itself, without a Python call per stage.
+    fd_mimic_2dof.mimic2_parts = (crba, nle, model, data, damping)
+    return fd_mimic_2dof
 
 
 def _solve_spd(M, b):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from . import _fast
 from .controllers.base import Controller
 from .exceptions import SettingError, ShapeError, SimulationError
 from .limits import check_reference
@@ -89,9 +90,13 @@ def simulate(
     V = np.empty((n_steps + 1, plant.nv))
     TAU = np.empty((n_steps + 1, plant.nv))
     torque = controller.compute_torque
-    step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
     # The plant's cheapest forward dynamics (a bare ABA where it can be).
     fd = plant._fd
+    step = (
+        _euclidean_step(plant.nv, fd)
+        if plant.is_euclidean
+        else _rk4_lie_group
+    )
     # A diverging plant is detected below and reported by joint and time;
     # NumPy's overflow warnings on the way there would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
@@ -298,6 +303,57 @@ def _rk4_euclidean(plant, fd, q, v, tau, h):
     q_next = q + h6 * (v + two * (v2 + v3) + v4)
     v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
     return q_next, v_next
+
+
+def _euclidean_step(n, fd):
+    """Return the RK4 step for nq == nv: compiled where it can be.
+
+    With ``_fast.kernels``, :func:`_rk4_euclidean` as one C call
+    (``_kernels.rk4_step``: the same operations in the same order, hence
+    the same bits) that calls the plant's forward dynamics ``fd`` back four
+    times; for a 2-DOF mimic plant (``fd.mimic2_parts``) the C call also
+    does the forward dynamics' solve, calling back only CRBA and the
+    nonlinear effects. Without the kernels, :func:`_rk4_euclidean` itself.
+    """
+    kernels = _fast.kernels
+    if kernels is None:
+        return _rk4_euclidean
+    empty = np.empty
+    # Seen only by the plant's forward dynamics, which keeps no reference;
+    # the returned state is new arrays every step (a controller may keep
+    # the state it was given).
+    qs, v2, v3, v4 = (np.empty(n) for _ in range(4))
+    errors = _fast.KERNEL_INPUT_ERRORS
+    parts = getattr(fd, "mimic2_parts", None)
+    if parts is not None:
+        crba, nle, model, data, D = parts
+        step_mimic2 = kernels.rk4_step_mimic2
+
+        def rk4_compiled_mimic2(plant, fd, q, v, tau, h):
+            q_next, v_next = empty(n), empty(n)
+            try:
+                vv = step_mimic2(
+                    crba, nle, model, data, D, q, v, tau, qs, v2, v3, v4,
+                    q_next, v_next, h,
+                )
+            except errors:
+                return _rk4_euclidean(plant, fd, q, v, tau, h)
+            if vv is None:
+                raise np.linalg.LinAlgError("Matrix is not positive definite")
+            return q_next, v_next
+
+        return rk4_compiled_mimic2
+    step = kernels.rk4_step
+
+    def rk4_compiled(plant, fd, q, v, tau, h):
+        q_next, v_next = empty(n), empty(n)
+        try:
+            step(fd, q, v, tau, qs, v2, v3, v4, q_next, v_next, h)
+        except errors:
+            return _rk4_euclidean(plant, fd, q, v, tau, h)
+        return q_next, v_next
+
+    return rk4_compiled
 
 
 def _rk4_lie_group(plant, fd, q, v, tau, h):

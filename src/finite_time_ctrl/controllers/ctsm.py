@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign, fabs
+from numpy import copysign, fabs, power
 
+from .. import _fast
 from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
@@ -58,6 +59,17 @@ class CTSM(Controller):
         # 0-d exponent for the hot path (see FIDC); fixed at construction.
         self._r = np.array(self.r)
         self._two_minus_gamma = 2.0 - self.gamma
+        # The compiled path (_fast.kernels, see FIDC): |de| to the powers
+        # gamma and 2 - gamma in one NumPy call, s and |s| in C, |s|^r in a
+        # second NumPy call (sqrt in C for r = 0.5), the law in C.
+        self._work = np.empty(2 * nv)
+        self._pow = np.empty(2 * nv)
+        self._exponents = np.concatenate([self.gamma, self._two_minus_gamma])
+        self._s = np.empty(nv)
+        self._abs_s = np.empty(nv)
+        self._pow_s = np.empty(nv)
+        self._sqrt_r = int(self.r == 0.5)
+        self._a_cmd = np.empty(nv)
 
     def sliding_variable(self, e, de):
         r"""Return :math:`s = e + \beta\,\mathrm{Sig}(\dot e)^\gamma`.
@@ -70,6 +82,37 @@ class CTSM(Controller):
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (18) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
+        kernels = _fast.kernels
+        if kernels is not None and self._euclidean:
+            try:
+                a_cmd = self._kernel_feedback(kernels, q, v, q_d, v_d, a_d)
+            except _fast.KERNEL_INPUT_ERRORS:
+                a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+        else:
+            a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau += self.robot.damping * v
+        return tau
+
+    def _kernel_feedback(self, kernels, q, v, q_d, v_d, a_d):
+        """Return the acceleration of ``_feedback`` with the C kernels."""
+        w, p, s = self._work, self._pow, self._s
+        # |de| twice: w[:n] for the power gamma, w[n:] for 2 - gamma.
+        kernels.error_magnitudes(v, v_d, v, v_d, w)
+        power(w, self._exponents, p)
+        kernels.ctsm_sliding(q, q_d, v, v_d, self.beta, p, s, self._abs_s)
+        if not self._sqrt_r:
+            power(self._abs_s, self._r, self._pow_s)
+        a_cmd = self._a_cmd
+        kernels.ctsm(
+            v, v_d, a_d, self._inv_beta_gamma, self.k1, self.k2, s, p,
+            self._pow_s, a_cmd, self._sqrt_r,
+        )
+        return a_cmd
+
+    def _feedback(self, q, v, q_d, v_d, a_d):
+        """Return the commanded acceleration of Eq. (18) with NumPy."""
         # beta, k2, 1/(beta gamma) > 0: c Sig(x)^a = copysign(c |x|^a, x).
         if self._euclidean:
             e = q - q_d
@@ -78,15 +121,11 @@ class CTSM(Controller):
         de = v - v_d
         ade = fabs(de)
         s = e + copysign(self.beta * ade**self.gamma, de)
-        a_cmd = a_d - (
+        return a_d - (
             copysign(self._inv_beta_gamma * ade**self._two_minus_gamma, de)
             + self.k1 * s
             + copysign(self.k2 * fabs(s) ** self._r, s)
         )
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
 
     def _gains(self):
         return {

@@ -6,8 +6,9 @@ import warnings
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign, fabs
+from numpy import copysign, fabs, power
 
+from .. import _fast
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -73,6 +74,15 @@ class FIDC(Controller):
         # Python float operand on every call, which costs half the power.
         # Build a new controller to change them.
         self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
+        # The compiled path (_fast.kernels): |e| and |de| into one
+        # workspace, both powers in one NumPy call (exponents per entry),
+        # the rest in C. NumPy's `x ** 0.5` with a 0-d exponent is sqrt,
+        # not pow: the kernel takes sqrt itself for an exponent of 0.5.
+        self._work = np.empty(2 * nv)
+        self._pow = np.empty(2 * nv)
+        self._exponents = np.repeat([self.a1, self.a2], nv)
+        self._sqrt_flags = int(self.a1 == 0.5) | 2 * int(self.a2 == 0.5)
+        self._a_cmd = np.empty(nv)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
@@ -85,20 +95,37 @@ class FIDC(Controller):
         # costs about as much as the RNEA itself, so the feedback is written
         # with as few of them as possible. Kp > 0, hence
         # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
+        kernels = _fast.kernels
+        if kernels is not None and self._euclidean:
+            try:
+                w, p, a_cmd = self._work, self._pow, self._a_cmd
+                kernels.error_magnitudes(q, q_d, v, v_d, w)
+                power(w, self._exponents, p)
+                kernels.fidc(
+                    q, q_d, v, v_d, a_d, self.Kp, self.Kd, p, a_cmd,
+                    self._sqrt_flags,
+                )
+            except _fast.KERNEL_INPUT_ERRORS:
+                a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+        else:
+            a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau += self.robot.damping * v
+        return tau
+
+    def _feedback(self, q, v, q_d, v_d, a_d):
+        """Return the commanded acceleration of Eq. (7) with NumPy."""
         if self._euclidean:
             e = q - q_d
         else:
             e = pin.difference(self._model, q_d, q)
         de = v - v_d
-        a_cmd = (
+        return (
             a_d
             - copysign(self.Kp * fabs(e) ** self._a1, e)
             - copysign(self.Kd * fabs(de) ** self._a2, de)
         )
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
 
     def _gains(self):
         return {"Kp": self.Kp, "Kd": self.Kd, "a1": self.a1, "a2": self.a2}

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pinocchio as pin
 
+from .. import _fast
 from ._gains import diagonal_gain
 from .base import Controller
 
@@ -40,18 +42,31 @@ class IDC(Controller):
         super().__init__(robot)
         self.Kp = diagonal_gain(Kp, robot.nv, "Kp", _WHERE)
         self.Kd = diagonal_gain(Kd, robot.nv, "Kd", _WHERE)
+        self._a_cmd = np.empty(robot.nv)  # the compiled path's output
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (17) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        if self._euclidean:
-            e = q - q_d
+        kernels = _fast.kernels
+        if kernels is not None and self._euclidean:
+            try:
+                a_cmd = self._a_cmd
+                kernels.idc(q, q_d, v, v_d, a_d, self.Kp, self.Kd, a_cmd)
+            except _fast.KERNEL_INPUT_ERRORS:
+                a_cmd = self._feedback(q, v, q_d, v_d, a_d)
         else:
-            e = pin.difference(self._model, q_d, q)
-        a_cmd = a_d - self.Kp * e - self.Kd * (v - v_d)
+            a_cmd = self._feedback(q, v, q_d, v_d, a_d)
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:
             tau += self.robot.damping * v
         return tau
+
+    def _feedback(self, q, v, q_d, v_d, a_d):
+        """Return the commanded acceleration of Eq. (17) with NumPy."""
+        if self._euclidean:
+            e = q - q_d
+        else:
+            e = pin.difference(self._model, q_d, q)
+        return a_d - self.Kp * e - self.Kd * (v - v_d)
 
     def _gains(self):
         return {"Kp": self.Kp, "Kd": self.Kd}
