@@ -17,9 +17,8 @@
  * The fractional powers are not computed here: NumPy's float64 power
  * (AVX-512 SVML on CPUs that have it) and the C library's pow differ in
  * the last bit for a few per cent of the arguments, and the finite-time
- * laws amplify such differences. The caller computes them with one NumPy
- * power call on a workspace that the "prep" functions fill; the one
- * exception is the exponent 0.5, for which NumPy's `x ** 0.5` with a 0-d
+ * laws amplify such differences. The laws call NumPy's power (passed in
+ * by the caller) on a workspace they fill themselves; the one exception is the exponent 0.5, for which NumPy's `x ** 0.5` with a 0-d
  * exponent is sqrt, and so is it here.
  */
 #define PY_SSIZE_T_CLEAN
@@ -116,73 +115,72 @@ check_nargs(const char *fname, Py_ssize_t nargs, Py_ssize_t want)
 #define D(i) ((double *)views[i].buf)
 
 /* ------------------------------------------------------------------ */
-/* Errors: w[:m] = |q - q_d|, w[m:] = |v - v_d|. */
-static PyObject *
-error_magnitudes(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+/* Call power(x, exponents, out) (NumPy's ufunc, passed in by the caller). */
+static int
+call_power(PyObject *power, PyObject *x, PyObject *exponents, PyObject *out)
 {
-    static const char *const names[] = {"q", "q_d", "v", "v_d", "w"};
-    Py_buffer views[5];
-    if (check_nargs("error_magnitudes", nargs, 5) < 0)
-        return NULL;
-    if (acquire(args, 5, 1u << 4, views, names) < 0)
-        return NULL;
-    Py_ssize_t m = count(&views[0]);
-    if (check_len(views, names, 1, m) || check_len(views, names, 2, m)
-        || check_len(views, names, 3, m) || check_len(views, names, 4, 2 * m)) {
-        release(views, 5);
-        return NULL;
-    }
-    const double *q = D(0), *qd = D(1), *v = D(2), *vd = D(3);
-    double *w = D(4);
-    for (Py_ssize_t i = 0; i < m; i++) {
-        w[i] = fabs(q[i] - qd[i]);
-        w[m + i] = fabs(v[i] - vd[i]);
-    }
-    release(views, 5);
-    Py_RETURN_NONE;
+    PyObject *args[3] = {x, exponents, out};
+    PyObject *r = PyObject_Vectorcall(power, args, 3, NULL);
+    if (r == NULL)
+        return -1;
+    Py_DECREF(r);
+    return 0;
 }
 
-/* FIDC, Eq. (7): out = a_d - copysign(Kp * |e|^a1, e)
- *                          - copysign(Kd * |de|^a2, de),
- * with p[:m] = |e|^a1 and p[m:] = |de|^a2 from NumPy, or sqrt where the
- * flag bit says the exponent is 0.5 (bit 0 for a1, bit 1 for a2). */
+/* FIDC, Eq. (7):
+ *   fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, w, p, out, exponents, flags)
+ * w = [|e|, |de|]; p = power(w, exponents) by NumPy (into p);
+ * out = a_d - copysign(Kp * |e|^a1, e) - copysign(Kd * |de|^a2, de),
+ * with sqrt in place of the power where a flag bit says the exponent is
+ * 0.5 (bit 0 for a1, bit 1 for a2). */
 static PyObject *
 fidc(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     static const char *const names[] = {"q",  "q_d", "v", "v_d", "a_d",
-                                        "Kp", "Kd",  "p", "out"};
-    Py_buffer views[9];
-    if (check_nargs("fidc", nargs, 10) < 0)
+                                        "Kp", "Kd",  "w", "p",   "out"};
+    Py_buffer views[10];
+    if (check_nargs("fidc", nargs, 13) < 0)
         return NULL;
-    long flags = PyLong_AsLong(args[9]);
+    long flags = PyLong_AsLong(args[12]);
     if (flags == -1 && PyErr_Occurred())
         return NULL;
-    if (acquire(args, 9, 1u << 8, views, names) < 0)
+    PyObject *const *arr = args + 1;
+    if (acquire(arr, 10, 0x380u, views, names) < 0)
         return NULL;
     Py_ssize_t m = count(&views[0]);
     if (check_len(views, names, 1, m) || check_len(views, names, 2, m)
         || check_len(views, names, 3, m) || check_len(views, names, 4, m)
         || check_gain(views, names, 5, m) || check_gain(views, names, 6, m)
         || check_len(views, names, 7, 2 * m)
-        || check_len(views, names, 8, m)) {
-        release(views, 9);
+        || check_len(views, names, 8, 2 * m)
+        || check_len(views, names, 9, m)) {
+        release(views, 10);
         return NULL;
     }
     const double *q = D(0), *qd = D(1), *v = D(2), *vd = D(3), *ad = D(4);
-    const double *kp = D(5), *kd = D(6), *p = D(7);
-    double *out = D(8);
+    const double *kp = D(5), *kd = D(6);
+    double *w = D(7), *p = D(8), *out = D(9);
     Py_ssize_t gp = count(&views[5]), gd = count(&views[6]);
     int sqrt1 = (flags & 1) != 0, sqrt2 = (flags & 2) != 0;
     for (Py_ssize_t i = 0; i < m; i++) {
+        w[i] = fabs(q[i] - qd[i]);
+        w[m + i] = fabs(v[i] - vd[i]);
+    }
+    if (!(sqrt1 && sqrt2)
+        && call_power(args[0], arr[7], args[11], arr[8]) < 0) {
+        release(views, 10);
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < m; i++) {
         double e = q[i] - qd[i];
         double de = v[i] - vd[i];
-        double p1 = sqrt1 ? sqrt(fabs(e)) : p[i];
-        double p2 = sqrt2 ? sqrt(fabs(de)) : p[m + i];
+        double p1 = sqrt1 ? sqrt(w[i]) : p[i];
+        double p2 = sqrt2 ? sqrt(w[m + i]) : p[m + i];
         double t1 = copysign(kp[i % gp] * p1, e);
         double t2 = copysign(kd[i % gd] * p2, de);
         out[i] = ad[i] - t1 - t2;
     }
-    release(views, 9);
+    release(views, 10);
     Py_RETURN_NONE;
 }
 
@@ -218,83 +216,75 @@ idc(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     Py_RETURN_NONE;
 }
 
-/* CTSM, Eq. (18), first half: the sliding variable
- * s = e + copysign(beta * |de|^gamma, de) with p1[:m] = |de|^gamma from
- * NumPy; writes w[i] = |s| (for the next NumPy power) and s. */
-static PyObject *
-ctsm_sliding(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
-{
-    static const char *const names[] = {"q",  "q_d", "v", "v_d",
-                                        "beta", "p1", "s", "w"};
-    Py_buffer views[8];
-    if (check_nargs("ctsm_sliding", nargs, 8) < 0)
-        return NULL;
-    if (acquire(args, 8, (1u << 6) | (1u << 7), views, names) < 0)
-        return NULL;
-    Py_ssize_t m = count(&views[0]);
-    if (check_len(views, names, 1, m) || check_len(views, names, 2, m)
-        || check_len(views, names, 3, m) || check_gain(views, names, 4, m)
-        || check_len(views, names, 5, 2 * m) || check_len(views, names, 6, m)
-        || check_len(views, names, 7, m)) {
-        release(views, 8);
-        return NULL;
-    }
-    const double *q = D(0), *qd = D(1), *v = D(2), *vd = D(3), *beta = D(4);
-    const double *p1 = D(5);
-    double *s = D(6), *w = D(7);
-    Py_ssize_t gb = count(&views[4]);
-    for (Py_ssize_t i = 0; i < m; i++) {
-        double e = q[i] - qd[i];
-        double de = v[i] - vd[i];
-        double si = e + copysign(beta[i % gb] * p1[i], de);
-        s[i] = si;
-        w[i] = fabs(si);
-    }
-    release(views, 8);
-    Py_RETURN_NONE;
-}
-
-/* CTSM, Eq. (18), second half:
+/* CTSM, Eq. (18):
+ *   ctsm(power, q, q_d, v, v_d, a_d, beta, ibg, k1, k2, w, p, s, ws, ps,
+ *        out, exponents, r, sqrt_r)
+ * w = [|de|, |de|], p = power(w, exponents) by NumPy with exponents
+ * [gamma, 2 - gamma]; s = e + copysign(beta * |de|^gamma, de), ws = |s|,
+ * ps = power(ws, r) by NumPy (sqrt here when sqrt_r: r = 0.5);
  * out = a_d - (copysign(ibg * |de|^(2-gamma), de) + k1 * s
- *              + copysign(k2 * |s|^r, s)),
- * p1[m:] = |de|^(2-gamma) and p2 = |s|^r from NumPy, or sqrt(|s|) when
- * the flag is set (r = 0.5). */
+ *              + copysign(k2 * |s|^r, s)). */
 static PyObject *
 ctsm(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
-    static const char *const names[] = {"v",  "v_d", "a_d", "ibg", "k1",
-                                        "k2", "s",   "p1",  "p2",  "out"};
-    Py_buffer views[10];
-    if (check_nargs("ctsm", nargs, 11) < 0)
+    static const char *const names[] = {
+        "q",  "q_d", "v", "v_d", "a_d", "beta", "ibg", "k1",
+        "k2", "w",   "p", "s",   "ws",  "ps",   "out"};
+    Py_buffer views[15];
+    if (check_nargs("ctsm", nargs, 19) < 0)
         return NULL;
-    long flags = PyLong_AsLong(args[10]);
-    if (flags == -1 && PyErr_Occurred())
+    long sqrt_r = PyLong_AsLong(args[18]);
+    if (sqrt_r == -1 && PyErr_Occurred())
         return NULL;
-    if (acquire(args, 10, 1u << 9, views, names) < 0)
+    PyObject *const *arr = args + 1;
+    if (acquire(arr, 15, 0x7e00u, views, names) < 0)
         return NULL;
     Py_ssize_t m = count(&views[0]);
     if (check_len(views, names, 1, m) || check_len(views, names, 2, m)
-        || check_gain(views, names, 3, m) || check_gain(views, names, 4, m)
-        || check_gain(views, names, 5, m) || check_len(views, names, 6, m)
-        || check_len(views, names, 7, 2 * m) || check_len(views, names, 8, m)
-        || check_len(views, names, 9, m)) {
-        release(views, 10);
+        || check_len(views, names, 3, m) || check_len(views, names, 4, m)
+        || check_gain(views, names, 5, m) || check_gain(views, names, 6, m)
+        || check_gain(views, names, 7, m) || check_gain(views, names, 8, m)
+        || check_len(views, names, 9, 2 * m)
+        || check_len(views, names, 10, 2 * m)
+        || check_len(views, names, 11, m) || check_len(views, names, 12, m)
+        || check_len(views, names, 13, m) || check_len(views, names, 14, m)) {
+        release(views, 15);
         return NULL;
     }
-    const double *v = D(0), *vd = D(1), *ad = D(2), *ibg = D(3), *k1 = D(4);
-    const double *k2 = D(5), *s = D(6), *p1 = D(7), *p2 = D(8);
-    double *out = D(9);
-    Py_ssize_t gi = count(&views[3]), g1 = count(&views[4]),
-               g2 = count(&views[5]);
-    int sqrt_r = (flags & 1) != 0;
+    const double *q = D(0), *qd = D(1), *v = D(2), *vd = D(3), *ad = D(4);
+    const double *beta = D(5), *ibg = D(6), *k1 = D(7), *k2 = D(8);
+    double *w = D(9), *p = D(10), *s = D(11), *ws = D(12), *ps = D(13);
+    double *out = D(14);
+    Py_ssize_t gb = count(&views[5]), gi = count(&views[6]),
+               g1 = count(&views[7]), g2 = count(&views[8]);
+    for (Py_ssize_t i = 0; i < m; i++) {
+        double ade = fabs(v[i] - vd[i]);
+        w[i] = ade;
+        w[m + i] = ade;
+    }
+    if (call_power(args[0], arr[9], args[16], arr[10]) < 0) {
+        release(views, 15);
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < m; i++) {
+        double e = q[i] - qd[i];
+        double de = v[i] - vd[i];
+        double si = e + copysign(beta[i % gb] * p[i], de);
+        s[i] = si;
+        ws[i] = fabs(si);
+    }
+    if (!sqrt_r && call_power(args[0], arr[12], args[17], arr[13]) < 0) {
+        release(views, 15);
+        return NULL;
+    }
     for (Py_ssize_t i = 0; i < m; i++) {
         double de = v[i] - vd[i];
-        double pr = sqrt_r ? sqrt(fabs(s[i])) : p2[i];
-        double t = copysign(ibg[i % gi] * p1[m + i], de) + k1[i % g1] * s[i];
+        double pr = sqrt_r ? sqrt(ws[i]) : ps[i];
+        double t = copysign(ibg[i % gi] * p[m + i], de) + k1[i % g1] * s[i];
         t = t + copysign(k2[i % g2] * pr, s[i]);
         out[i] = ad[i] - t;
     }
-    release(views, 10);
+    release(views, 15);
     Py_RETURN_NONE;
 }
 
@@ -736,21 +726,15 @@ done:
 }
 
 static PyMethodDef methods[] = {
-    {"error_magnitudes", (PyCFunction)(void (*)(void))error_magnitudes,
-     METH_FASTCALL,
-     "error_magnitudes(q, q_d, v, v_d, w): w[:m] = |q - q_d|, "
-     "w[m:] = |v - v_d|."},
     {"fidc", (PyCFunction)(void (*)(void))fidc, METH_FASTCALL,
-     "fidc(q, q_d, v, v_d, a_d, Kp, Kd, p, out, sqrt_flags): the "
-     "feedback acceleration of Eq. (7), p = [|e|^a1, |de|^a2]."},
+     "fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, w, p, out, exponents, "
+     "sqrt_flags): the commanded acceleration of Eq. (7) into out."},
     {"idc", (PyCFunction)(void (*)(void))idc, METH_FASTCALL,
      "idc(q, q_d, v, v_d, a_d, Kp, Kd, out): the acceleration of Eq. (17)."},
-    {"ctsm_sliding", (PyCFunction)(void (*)(void))ctsm_sliding,
-     METH_FASTCALL,
-     "ctsm_sliding(q, q_d, v, v_d, beta, p1, s, w): s of Eq. (18) and |s|."},
     {"ctsm", (PyCFunction)(void (*)(void))ctsm, METH_FASTCALL,
-     "ctsm(v, v_d, a_d, ibg, k1, k2, s, p1, p2, out, sqrt_flag): the "
-     "acceleration of Eq. (18)."},
+     "ctsm(power, q, q_d, v, v_d, a_d, beta, ibg, k1, k2, w, p, s, ws, ps, "
+     "out, exponents, r, sqrt_r): the commanded acceleration of Eq. (18) "
+     "into out."},
     {"rk4_stage", (PyCFunction)(void (*)(void))rk4_stage, METH_FASTCALL,
      "rk4_stage(q, v, dq, dv, q_out, v_out, c): q + c dq and v + c dv."},
     {"rk4_final", (PyCFunction)(void (*)(void))rk4_final, METH_FASTCALL,

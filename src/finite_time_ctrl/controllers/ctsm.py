@@ -59,9 +59,10 @@ class CTSM(Controller):
         # 0-d exponent for the hot path (see FIDC); fixed at construction.
         self._r = np.array(self.r)
         self._two_minus_gamma = 2.0 - self.gamma
-        # The compiled path (_fast.kernels, see FIDC): |de| to the powers
-        # gamma and 2 - gamma in one NumPy call, s and |s| in C, |s|^r in a
-        # second NumPy call (sqrt in C for r = 0.5), the law in C.
+        # The compiled path (_fast.kernels.ctsm, see FIDC): |de| to the
+        # powers gamma and 2 - gamma in one NumPy call, s and |s| in C,
+        # |s|^r in a second NumPy call (sqrt in C for r = 0.5), the law in
+        # C.
         self._work = np.empty(2 * nv)
         self._pow = np.empty(2 * nv)
         self._exponents = np.concatenate([self.gamma, self._two_minus_gamma])
@@ -96,18 +97,12 @@ class CTSM(Controller):
         return tau
 
     def _kernel_feedback(self, kernels, q, v, q_d, v_d, a_d):
-        """Return the acceleration of ``_feedback`` with the C kernels."""
-        w, p, s = self._work, self._pow, self._s
-        # |de| twice: w[:n] for the power gamma, w[n:] for 2 - gamma.
-        kernels.error_magnitudes(v, v_d, v, v_d, w)
-        power(w, self._exponents, p)
-        kernels.ctsm_sliding(q, q_d, v, v_d, self.beta, p, s, self._abs_s)
-        if not self._sqrt_r:
-            power(self._abs_s, self._r, self._pow_s)
+        """Return the acceleration of ``_feedback`` with the C kernel."""
         a_cmd = self._a_cmd
         kernels.ctsm(
-            v, v_d, a_d, self._inv_beta_gamma, self.k1, self.k2, s, p,
-            self._pow_s, a_cmd, self._sqrt_r,
+            power, q, q_d, v, v_d, a_d, self.beta, self._inv_beta_gamma,
+            self.k1, self.k2, self._work, self._pow, self._s, self._abs_s,
+            self._pow_s, a_cmd, self._exponents, self._r, self._sqrt_r,
         )
         return a_cmd
 

@@ -74,9 +74,10 @@ class FIDC(Controller):
         # Python float operand on every call, which costs half the power.
         # Build a new controller to change them.
         self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
-        # The compiled path (_fast.kernels): |e| and |de| into one
-        # workspace, both powers in one NumPy call (exponents per entry),
-        # the rest in C. NumPy's `x ** 0.5` with a 0-d exponent is sqrt,
+        # The compiled path (_fast.kernels.fidc): |e| and |de| into one
+        # workspace, both powers in one NumPy call made from C (exponents
+        # per entry: the same bits as two calls with 0-d exponents), the
+        # rest in C. NumPy's `x ** 0.5` with a 0-d exponent is sqrt,
         # not pow: the kernel takes sqrt itself for an exponent of 0.5.
         self._work = np.empty(2 * nv)
         self._pow = np.empty(2 * nv)
@@ -98,11 +99,10 @@ class FIDC(Controller):
         kernels = _fast.kernels
         if kernels is not None and self._euclidean:
             try:
-                w, p, a_cmd = self._work, self._pow, self._a_cmd
-                kernels.error_magnitudes(q, q_d, v, v_d, w)
-                power(w, self._exponents, p)
+                a_cmd = self._a_cmd
                 kernels.fidc(
-                    q, q_d, v, v_d, a_d, self.Kp, self.Kd, p, a_cmd,
+                    power, q, q_d, v, v_d, a_d, self.Kp, self.Kd,
+                    self._work, self._pow, a_cmd, self._exponents,
                     self._sqrt_flags,
                 )
             except _fast.KERNEL_INPUT_ERRORS:
