@@ -446,15 +446,53 @@ done:
 }
 
 /* ------------------------------------------------------------------ */
-/* One whole RK4 step of simulate._rk4_euclidean, the plant's forward
- * dynamics called back through the CPython API:
+/* Whole RK4 steps of simulate._rk4_euclidean, the plant's forward dynamics
+ * called back through the CPython API (Pinocchio is only ever called
+ * through its Python bindings, as from Python).
  *
- *   rk4_step(fd, q, v, tau, qs, v2, v3, v4, q_out, v_out, h) -> v_out.v_out
- *
- * fd(q, v, tau) -> a (a float64 array of m entries) is the plant's Python
- * callable (a bound pin.aba, say); qs, v2, v3, v4 are stage buffers of m
- * entries that fd sees (it must not keep them). The arithmetic is that
- * of rk4_stage and rk4_final. An exception raised by fd propagates. */
+ * A step works on flat buffers of m entries: the state (q, v), whose
+ * Python objects qo, vo the forward dynamics is called with at the first
+ * stage; the stage buffers qs, v2, v3, v4 (Python objects st[0..3], seen
+ * by the forward dynamics, which must not keep them); the outputs q_out,
+ * v_out, which may alias q, v (every entry is read before it is
+ * written). *vv receives v_out . v_out (summed in index order) for the
+ * divergence check. */
+typedef struct {
+    PyObject *qo, *vo, *tau;
+    PyObject *st[4];
+    const double *q, *v, *t;
+    double *qs, *v2, *v3, *v4, *q_out, *v_out;
+    Py_ssize_t m;
+    double h;
+} Step;
+
+static void
+stage_update(const Step *S, double c, const double *dq, const double *dv,
+             double *v_next)
+{
+    for (Py_ssize_t i = 0; i < S->m; i++) {
+        S->qs[i] = S->q[i] + c * dq[i];
+        v_next[i] = S->v[i] + c * dv[i];
+    }
+}
+
+static double
+final_update(const Step *S, const double *a1, const double *a2,
+             const double *a3, const double *a4)
+{
+    double h6 = S->h / 6.0, vv = 0.0;
+    for (Py_ssize_t i = 0; i < S->m; i++) {
+        double sq = S->v[i] + 2.0 * (S->v2[i] + S->v3[i]) + S->v4[i];
+        double sv = a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i];
+        double vn = S->v[i] + h6 * sv;
+        S->q_out[i] = S->q[i] + h6 * sq;
+        S->v_out[i] = vn;
+        vv += vn * vn;
+    }
+    return vv;
+}
+
+/* fd(q, v, tau) -> a, a float64 array of m entries, its buffer in *b. */
 static PyObject *
 call_fd(PyObject *fd, PyObject *q, PyObject *v, PyObject *tau, Py_buffer *b,
         Py_ssize_t m)
@@ -479,104 +517,53 @@ call_fd(PyObject *fd, PyObject *q, PyObject *v, PyObject *tau, Py_buffer *b,
     return a;
 }
 
-static PyObject *
-rk4_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+/* The step with a Python forward dynamics fd; 0, or -1 with an
+ * exception set (whatever fd raised). */
+static int
+step_fd(const Step *S, PyObject *fd, double *vv)
 {
-    static const char *const names[] = {"q",  "v",  "tau",   "qs",
-                                        "v2", "v3", "v4", "q_out",
-                                        "v_out"};
-    Py_buffer views[9], ab[4];
+    Py_buffer ab[4];
     PyObject *a[4] = {NULL, NULL, NULL, NULL};
-    PyObject *result = NULL;
-    if (check_nargs("rk4_step", nargs, 11) < 0)
-        return NULL;
-    double h = PyFloat_AsDouble(args[10]);
-    if (h == -1.0 && PyErr_Occurred())
-        return NULL;
-    PyObject *fd = args[0];
-    PyObject *const *arr = args + 1;
-    if (acquire(arr, 9, 0x1f8u, views, names) < 0)
-        return NULL;
-    Py_ssize_t m = count(&views[0]);
-    for (int i = 1; i < 9; i++) {
-        if (check_len(views, names, i, m)) {
-            release(views, 9);
-            return NULL;
-        }
-    }
-    const double *q = D(0), *v = D(1);
-    double *qs = D(3), *v2 = D(4), *v3 = D(5), *v4 = D(6);
-    double *qo = D(7), *vo = D(8);
-    double hh = 0.5 * h, h6 = h / 6.0;
-    int k = 0;
-    if ((a[0] = call_fd(fd, arr[0], arr[1], arr[2], &ab[0], m)) == NULL)
+    int k = 0, status = -1;
+    if ((a[0] = call_fd(fd, S->qo, S->vo, S->tau, &ab[0], S->m)) == NULL)
         goto done;
     k = 1;
-    {
-        const double *a1 = (const double *)ab[0].buf;
-        for (Py_ssize_t i = 0; i < m; i++) {
-            qs[i] = q[i] + hh * v[i];
-            v2[i] = v[i] + hh * a1[i];
-        }
-    }
-    if ((a[1] = call_fd(fd, arr[3], arr[4], arr[2], &ab[1], m)) == NULL)
+    stage_update(S, 0.5 * S->h, S->v, (const double *)ab[0].buf, S->v2);
+    if ((a[1] = call_fd(fd, S->st[0], S->st[1], S->tau, &ab[1], S->m))
+        == NULL)
         goto done;
     k = 2;
-    {
-        const double *a2 = (const double *)ab[1].buf;
-        for (Py_ssize_t i = 0; i < m; i++) {
-            qs[i] = q[i] + hh * v2[i];
-            v3[i] = v[i] + hh * a2[i];
-        }
-    }
-    if ((a[2] = call_fd(fd, arr[3], arr[5], arr[2], &ab[2], m)) == NULL)
+    stage_update(S, 0.5 * S->h, S->v2, (const double *)ab[1].buf, S->v3);
+    if ((a[2] = call_fd(fd, S->st[0], S->st[2], S->tau, &ab[2], S->m))
+        == NULL)
         goto done;
     k = 3;
-    {
-        const double *a3 = (const double *)ab[2].buf;
-        for (Py_ssize_t i = 0; i < m; i++) {
-            qs[i] = q[i] + h * v3[i];
-            v4[i] = v[i] + h * a3[i];
-        }
-    }
-    if ((a[3] = call_fd(fd, arr[3], arr[6], arr[2], &ab[3], m)) == NULL)
+    stage_update(S, S->h, S->v3, (const double *)ab[2].buf, S->v4);
+    if ((a[3] = call_fd(fd, S->st[0], S->st[3], S->tau, &ab[3], S->m))
+        == NULL)
         goto done;
     k = 4;
-    {
-        const double *a1 = (const double *)ab[0].buf;
-        const double *a2 = (const double *)ab[1].buf;
-        const double *a3 = (const double *)ab[2].buf;
-        const double *a4 = (const double *)ab[3].buf;
-        double vv = 0.0;
-        for (Py_ssize_t i = 0; i < m; i++) {
-            double sq = v[i] + 2.0 * (v2[i] + v3[i]) + v4[i];
-            double sv = a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i];
-            double vn = v[i] + h6 * sv;
-            qo[i] = q[i] + h6 * sq;
-            vo[i] = vn;
-            vv += vn * vn;
-        }
-        result = PyFloat_FromDouble(vv);
-    }
+    *vv = final_update(S, (const double *)ab[0].buf,
+                       (const double *)ab[1].buf, (const double *)ab[2].buf,
+                       (const double *)ab[3].buf);
+    status = 0;
 done:
     for (int i = 0; i < k; i++) {
         PyBuffer_Release(&ab[i]);
         Py_DECREF(a[i]);
     }
-    release(views, 9);
-    return result;
+    return status;
 }
 
-/* The same step for a 2-DOF mimic plant, the forward dynamics of
- * solve_spd2 inside: per stage M = crba(model, data, q_stage) and
- * h = nle(model, data, q_stage, v_stage) are called back, the solve is
- * done here. rk4_step_mimic2(crba, nle, model, data, D_or_None, q, v,
- * tau, qs, v2, v3, v4, q_out, v_out, h) returns v_out.v_out, or None when
- * a stage's M is not positive definite. */
+/* Forward dynamics of a 2-DOF mimic plant at (qo, vo), the operations of
+ * robot._solve_spd: M = crba(model, data, q), h = nle(model, data, q, v)
+ * called back (cb = crba, nle, model, data), b = tau - D v - h (or
+ * tau - h when d is NULL), the closed-form 2x2 solve. 0, 1 when M is not
+ * positive definite (m00 > 0 and det > 0 fail), -1 on error. M is read
+ * through its strides (CRBA returns Fortran order). */
 static int
-mimic2_stage(PyObject *const *cb, PyObject *qo, PyObject *vo,
-             const double *tau, const double *d, const double *v,
-             double *acc)
+mimic2_fd(PyObject *const *cb, PyObject *qo, PyObject *vo,
+          const double *tau, const double *d, const double *v, double *acc)
 {
     PyObject *crba_args[3] = {cb[2], cb[3], qo};
     PyObject *M = PyObject_Vectorcall(cb[0], crba_args, 3, NULL);
@@ -596,7 +583,8 @@ mimic2_stage(PyObject *const *cb, PyObject *qo, PyObject *vo,
     if (acquire((PyObject *const *)&hobj, 1, 0, &hv, hn) < 0)
         goto out1;
     if (mv.itemsize != 8 || mv.ndim != 2 || mv.shape[0] != 2
-        || mv.shape[1] != 2 || count(&hv) != 2) {
+        || mv.shape[1] != 2 || mv.format == NULL
+        || strchr(mv.format, 'd') == NULL || count(&hv) != 2) {
         PyErr_SetString(PyExc_ValueError,
                         "crba must give a 2x2 and nle a 2-vector of float64");
         goto out0;
@@ -636,92 +624,271 @@ out2:
     return status;
 }
 
+/* The step of a 2-DOF mimic plant: 0, 1 (not positive definite), -1. */
+static int
+step_mimic2(const Step *S, PyObject *const *cb, const double *d, double *vv)
+{
+    double a1[2], a2[2], a3[2], a4[2];
+    int st;
+    if ((st = mimic2_fd(cb, S->qo, S->vo, S->t, d, S->v, a1)) != 0)
+        return st;
+    stage_update(S, 0.5 * S->h, S->v, a1, S->v2);
+    if ((st = mimic2_fd(cb, S->st[0], S->st[1], S->t, d, S->v2, a2)) != 0)
+        return st;
+    stage_update(S, 0.5 * S->h, S->v2, a2, S->v3);
+    if ((st = mimic2_fd(cb, S->st[0], S->st[2], S->t, d, S->v3, a3)) != 0)
+        return st;
+    stage_update(S, S->h, S->v3, a3, S->v4);
+    if ((st = mimic2_fd(cb, S->st[0], S->st[3], S->t, d, S->v4, a4)) != 0)
+        return st;
+    *vv = final_update(S, a1, a2, a3, a4);
+    return 0;
+}
+
+/* parts = (crba, nle, model, data, D or None), as robot.py makes it. */
+static int
+unpack_parts(PyObject *parts, PyObject **cb, Py_buffer *dv, int *damped)
+{
+    if (!PyTuple_Check(parts) || PyTuple_GET_SIZE(parts) != 5) {
+        PyErr_SetString(PyExc_TypeError,
+                        "parts must be (crba, nle, model, data, D)");
+        return -1;
+    }
+    for (int i = 0; i < 4; i++)
+        cb[i] = PyTuple_GET_ITEM(parts, i);
+    PyObject *D = PyTuple_GET_ITEM(parts, 4);
+    *damped = D != Py_None;
+    if (*damped) {
+        static const char *const dn[] = {"D"};
+        if (acquire(&D, 1, 0, dv, dn) < 0)
+            return -1;
+        if (count(dv) != 2) {
+            PyBuffer_Release(dv);
+            PyErr_SetString(PyExc_ValueError, "D must have 2 entries");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* rk4_step(fd_or_parts, q, v, tau, qs, v2, v3, v4, q_out, v_out, h)
+ * -> v_out . v_out, or None when a 2-DOF mimic plant's mass matrix is not
+ * positive definite. fd_or_parts: the forward dynamics fd(q, v, tau), or
+ * the tuple (crba, nle, model, data, D or None) of a 2-DOF mimic plant. */
 static PyObject *
-rk4_step_mimic2(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+rk4_step(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     static const char *const names[] = {"q",  "v",  "tau",   "qs",
                                         "v2", "v3", "v4", "q_out",
                                         "v_out"};
     Py_buffer views[9], dv;
-    if (check_nargs("rk4_step_mimic2", nargs, 15) < 0)
+    if (check_nargs("rk4_step", nargs, 11) < 0)
         return NULL;
-    double h = PyFloat_AsDouble(args[14]);
+    double h = PyFloat_AsDouble(args[10]);
     if (h == -1.0 && PyErr_Occurred())
         return NULL;
-    PyObject *const *cb = args; /* crba, nle, model, data */
-    PyObject *const *arr = args + 5;
-    int damped = args[4] != Py_None;
-    if (acquire(arr, 9, 0x1f8u, views, names) < 0)
+    PyObject *const *arr = args + 1;
+    PyObject *cb[4];
+    int mimic = PyTuple_Check(args[0]), damped = 0;
+    if (mimic && unpack_parts(args[0], cb, &dv, &damped) < 0)
         return NULL;
-    const double *d = NULL;
-    if (damped) {
-        static const char *const dn[] = {"D"};
-        if (acquire(&args[4], 1, 0, &dv, dn) < 0) {
-            release(views, 9);
-            return NULL;
-        }
-        d = (const double *)dv.buf;
-    }
     PyObject *result = NULL;
-    for (int i = 0; i < 9; i++) {
-        if (count(&views[i]) != 2) {
-            PyErr_SetString(PyExc_ValueError,
-                            "rk4_step_mimic2 takes 2-vectors");
-            goto done;
-        }
+    if (acquire(arr, 9, 0x1f8u, views, names) < 0)
+        goto out;
+    Py_ssize_t m = count(&views[0]);
+    for (int i = 1; i < 9; i++) {
+        if (check_len(views, names, i, m))
+            goto release;
     }
-    if (damped && count(&dv) != 2) {
-        PyErr_SetString(PyExc_ValueError, "D must have 2 entries");
-        goto done;
+    if (mimic && m != 2) {
+        PyErr_SetString(PyExc_ValueError, "a mimic2 step takes 2-vectors");
+        goto release;
     }
-    {
-        const double *q = D(0), *v = D(1), *tau = D(2);
-        double *qs = D(3), *v2 = D(4), *v3 = D(5), *v4 = D(6);
-        double *qo = D(7), *vo = D(8);
-        double a1[2], a2[2], a3[2], a4[2];
-        double hh = 0.5 * h, h6 = h / 6.0;
-        int st;
-        if ((st = mimic2_stage(cb, arr[0], arr[1], tau, d, v, a1)) != 0)
-            goto status;
-        for (int i = 0; i < 2; i++) {
-            qs[i] = q[i] + hh * v[i];
-            v2[i] = v[i] + hh * a1[i];
-        }
-        if ((st = mimic2_stage(cb, arr[3], arr[4], tau, d, v2, a2)) != 0)
-            goto status;
-        for (int i = 0; i < 2; i++) {
-            qs[i] = q[i] + hh * v2[i];
-            v3[i] = v[i] + hh * a2[i];
-        }
-        if ((st = mimic2_stage(cb, arr[3], arr[5], tau, d, v3, a3)) != 0)
-            goto status;
-        for (int i = 0; i < 2; i++) {
-            qs[i] = q[i] + h * v3[i];
-            v4[i] = v[i] + h * a3[i];
-        }
-        if ((st = mimic2_stage(cb, arr[3], arr[6], tau, d, v4, a4)) != 0)
-            goto status;
-        double vv = 0.0;
-        for (int i = 0; i < 2; i++) {
-            double sq = v[i] + 2.0 * (v2[i] + v3[i]) + v4[i];
-            double sv = a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i];
-            double vn = v[i] + h6 * sv;
-            qo[i] = q[i] + h6 * sq;
-            vo[i] = vn;
-            vv += vn * vn;
-        }
+    Step S = {arr[0], arr[1], arr[2], {arr[3], arr[4], arr[5], arr[6]},
+              D(0), D(1), D(2), D(3), D(4), D(5), D(6), D(7), D(8), m, h};
+    double vv = 0.0;
+    int st = mimic ? step_mimic2(&S, cb, damped ? (double *)dv.buf : NULL,
+                                 &vv)
+                   : step_fd(&S, args[0], &vv);
+    if (st == 0)
         result = PyFloat_FromDouble(vv);
-        goto done;
-    status:
-        if (st == 1) {
-            result = Py_None;
-            Py_INCREF(result);
-        }
+    else if (st == 1) {
+        result = Py_None;
+        Py_INCREF(result);
     }
-done:
+release:
+    release(views, 9);
+out:
     if (damped)
         PyBuffer_Release(&dv);
-    release(views, 9);
+    return result;
+}
+
+/* ------------------------------------------------------------------ */
+/* The sampled-data loop of simulate._loop without saturation:
+ *
+ *   run_loop(torque, fd_or_parts, linalg_error, ref_q, ref_v, ref_a,
+ *            Q, V, TAU, qs, v2, v3, v4, n_steps, substeps, h, as_float)
+ *   -> (samples done, status)
+ *
+ * Q[0], V[0] hold the initial state. At sample k the controller is called
+ * as torque(Q[k], V[k], ref_q[k], ref_v[k], ref_a[k]) (row views: each
+ * sample's state is its own array, never rewritten), its result stored
+ * in TAU[k] (through as_float(tau) when it is not a contiguous float64
+ * array) and held over `substeps` RK4 steps of h that write the state
+ * of sample k + 1 into Q[k + 1], V[k + 1]. status 0: all n_steps + 1
+ * samples done; 1: a mass matrix stopped being positive definite (the
+ * forward dynamics raised linalg_error, or the 2-DOF mimic solve failed)
+ * between samples done - 1 and done; 2: the velocity of sample `done`,
+ * left in V[done], is not finite (v . v overflows or is NaN). Whatever
+ * else the controller or the plant raise propagates. */
+static PyObject *
+run_loop(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    static const char *const names[] = {"Q",  "V",  "TAU", "qs",
+                                        "v2", "v3", "v4"};
+    Py_buffer views[7], dv;
+    if (check_nargs("run_loop", nargs, 17) < 0)
+        return NULL;
+    PyObject *as_float = args[16];
+    PyObject *torque = args[0], *fdp = args[1], *linalg = args[2];
+    PyObject *ref_q = args[3], *ref_v = args[4], *ref_a = args[5];
+    PyObject *Qo = args[6], *Vo = args[7];
+    Py_ssize_t n_steps = PyLong_AsSsize_t(args[13]);
+    if (n_steps == -1 && PyErr_Occurred())
+        return NULL;
+    Py_ssize_t substeps = PyLong_AsSsize_t(args[14]);
+    if (substeps == -1 && PyErr_Occurred())
+        return NULL;
+    double h = PyFloat_AsDouble(args[15]);
+    if (h == -1.0 && PyErr_Occurred())
+        return NULL;
+    if (n_steps < 0 || substeps < 1) {
+        PyErr_SetString(PyExc_ValueError, "n_steps >= 0, substeps >= 1");
+        return NULL;
+    }
+    PyObject *cb[4];
+    int mimic = PyTuple_Check(fdp), damped = 0;
+    if (mimic && unpack_parts(fdp, cb, &dv, &damped) < 0)
+        return NULL;
+    const double *d = damped ? (const double *)dv.buf : NULL;
+    PyObject *result = NULL;
+    if (acquire(args + 6, 7, 0x7fu, views, names) < 0)
+        goto out;
+    Py_ssize_t total = count(&views[1]);
+    Py_ssize_t m = total / (n_steps + 1);
+    if (m * (n_steps + 1) != total || count(&views[0]) != total
+        || count(&views[2]) != total || count(&views[3]) != m
+        || count(&views[4]) != m || count(&views[5]) != m
+        || count(&views[6]) != m || (mimic && m != 2)) {
+        PyErr_SetString(PyExc_ValueError,
+                        "Q, V, TAU must be (n_steps + 1, n) and the stage "
+                        "buffers (n,)");
+        goto release;
+    }
+    double *Q = D(0), *V = D(1), *TAU = D(2);
+    Py_ssize_t k, done = n_steps + 1;
+    long status = 0;
+    for (k = 0; k <= n_steps; k++) {
+        PyObject *row[5] = {PySequence_GetItem(Qo, k),
+                            PySequence_GetItem(Vo, k),
+                            PySequence_GetItem(ref_q, k),
+                            PySequence_GetItem(ref_v, k),
+                            PySequence_GetItem(ref_a, k)};
+        PyObject *tau = NULL, *next_q = NULL, *next_v = NULL;
+        Py_buffer tb;
+        int have_tb = 0, failed = 0;
+        for (int i = 0; i < 5; i++)
+            failed |= row[i] == NULL;
+        if (!failed)
+            tau = PyObject_Vectorcall(torque, row, 5, NULL);
+        if (tau == NULL)
+            failed = 1;
+        if (!failed) {
+            static const char *const tn[] = {"the controller's torque"};
+            if (acquire((PyObject *const *)&tau, 1, 0, &tb, tn) < 0) {
+                /* Not a contiguous float64 array (a list, float32, ...):
+                 * converted as TAU[k] = tau would convert it. */
+                PyErr_Clear();
+                PyObject *c = PyObject_CallOneArg(as_float, tau);
+                Py_DECREF(tau);
+                tau = c;
+                if (tau == NULL
+                    || acquire((PyObject *const *)&tau, 1, 0, &tb, tn) < 0)
+                    failed = 1;
+                else
+                    have_tb = 1;
+            } else
+                have_tb = 1;
+            if (have_tb) {
+                if (count(&tb) != m) {
+                    PyErr_Format(PyExc_ValueError,
+                                 "the controller returned %zd torques; "
+                                 "expected %zd", count(&tb), m);
+                    failed = 1;
+                }
+            }
+        }
+        if (!failed) {
+            memcpy(TAU + k * m, tb.buf, (size_t)m * sizeof(double));
+        }
+        if (!failed && k < n_steps) {
+            Step S = {row[0], row[1], tau, {args[9], args[10], args[11],
+                      args[12]}, Q + k * m, V + k * m,
+                      (const double *)tb.buf, D(3), D(4), D(5), D(6),
+                      Q + (k + 1) * m, V + (k + 1) * m, m, h};
+            double vv = 0.0;
+            for (Py_ssize_t j = 0; j < substeps && !failed; j++) {
+                if (j == 1) {
+                    /* Later sub-steps start from the state they wrote. */
+                    next_q = PySequence_GetItem(Qo, k + 1);
+                    next_v = PySequence_GetItem(Vo, k + 1);
+                    if (next_q == NULL || next_v == NULL) {
+                        failed = 1;
+                        break;
+                    }
+                    S.qo = next_q;
+                    S.vo = next_v;
+                    S.q = S.q_out;
+                    S.v = S.v_out;
+                }
+                int st = mimic ? step_mimic2(&S, cb, d, &vv)
+                               : step_fd(&S, fdp, &vv);
+                if (st == 1) {
+                    status = 1;
+                } else if (st < 0) {
+                    if (PyErr_ExceptionMatches(linalg)) {
+                        PyErr_Clear();
+                        status = 1;
+                    } else
+                        failed = 1;
+                }
+                if (status)
+                    break;
+            }
+            if (!failed && !status && !isfinite(vv))
+                status = 2;
+        }
+        if (have_tb)
+            PyBuffer_Release(&tb);
+        Py_XDECREF(tau);
+        Py_XDECREF(next_q);
+        Py_XDECREF(next_v);
+        for (int i = 0; i < 5; i++)
+            Py_XDECREF(row[i]);
+        if (failed)
+            goto release;
+        if (status) {
+            done = k + 1;
+            break;
+        }
+    }
+    result = Py_BuildValue("(nl)", done, status);
+release:
+    release(views, 7);
+out:
+    if (damped)
+        PyBuffer_Release(&dv);
     return result;
 }
 
@@ -744,13 +911,14 @@ static PyMethodDef methods[] = {
      "solve_spd2(M, tau, h, D_or_None, v, out): the 2x2 forward dynamics "
      "of robot._solve_spd; False if M is not positive definite."},
     {"rk4_step", (PyCFunction)(void (*)(void))rk4_step, METH_FASTCALL,
-     "rk4_step(fd, q, v, tau, qs, v2, v3, v4, q_out, v_out, h): one RK4 "
-     "step calling fd(q, v, tau) four times; returns v_out . v_out."},
-    {"rk4_step_mimic2", (PyCFunction)(void (*)(void))rk4_step_mimic2,
-     METH_FASTCALL,
-     "rk4_step_mimic2(crba, nle, model, data, D, q, v, tau, qs, v2, v3, "
-     "v4, q_out, v_out, h): rk4_step for a 2-DOF mimic plant; None if a "
-     "mass matrix is not positive definite."},
+     "rk4_step(fd_or_parts, q, v, tau, qs, v2, v3, v4, q_out, v_out, h): "
+     "one RK4 step; returns v_out . v_out, or None if a 2-DOF mimic "
+     "plant's mass matrix is not positive definite."},
+    {"run_loop", (PyCFunction)(void (*)(void))run_loop, METH_FASTCALL,
+     "run_loop(torque, fd_or_parts, linalg_error, ref_q, ref_v, ref_a, Q, "
+     "V, TAU, qs, v2, v3, v4, n_steps, substeps, h, as_float) -> "
+     "(done, status): "
+     "the sampled-data loop of simulate."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -99,8 +99,13 @@ def simulate(
     )
     # A diverging plant is detected below and reported by joint and time;
     # NumPy's overflow warnings on the way there would only repeat it.
+    loop = (
+        _compiled_loop
+        if _fast.kernels is not None and plant.is_euclidean and limit is None
+        else _loop
+    )
     with np.errstate(over="ignore", invalid="ignore"):
-        n_done, failure = _loop(
+        n_done, failure = loop(
             plant,
             torque,
             step,
@@ -199,6 +204,73 @@ def _loop(
         if not math.isfinite(v @ v):
             return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
     return n_steps + 1, None
+
+
+def _compiled_loop(
+    plant,
+    torque,
+    step,
+    fd,
+    q,
+    v,
+    ref,
+    Q,
+    V,
+    TAU,
+    n_steps,
+    substeps,
+    dt,
+    limit=None,
+    SAT=None,
+):
+    """:func:`_loop` in C (``_kernels.run_loop``), for nq == nv, no clip.
+
+    The same calls and operations in the same order, hence the same
+    rollout bit for bit: the controller at each sample (called with row
+    views ``Q[k]``, ``V[k]`` of the state, each sample its own array), the
+    torque held over ``substeps`` RK4 steps of :func:`_rk4_euclidean`
+    calling the plant's forward dynamics back (or, for a 2-DOF mimic
+    plant, CRBA and the nonlinear effects, the 2x2 solve in C). ``step``,
+    ``limit`` and ``SAT`` are unused (the clip runs in :func:`_loop`).
+    """
+    n = plant.nv
+    Q[0] = q
+    V[0] = v
+    plant_fd = getattr(fd, "mimic2_parts", None) or fd
+    work = [np.empty(n) for _ in range(4)]
+    ref_q, ref_v, ref_a = ref
+    h = dt / substeps
+    n_done, status = _fast.kernels.run_loop(
+        torque,
+        plant_fd,
+        np.linalg.LinAlgError,
+        ref_q,
+        ref_v,
+        ref_a,
+        Q,
+        V,
+        TAU,
+        *work,
+        n_steps,
+        substeps,
+        h,
+        _as_float_vector,
+    )
+    if status == 1:
+        k = n_done - 1
+        return n_done, (
+            f"the plant's mass matrix stopped being positive definite "
+            f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
+        )
+    if status == 2:
+        return n_done, _divergence_message(
+            plant, Q[n_done], V[n_done], n_done * dt
+        )
+    return n_done, None
+
+
+def _as_float_vector(x):
+    return np.ascontiguousarray(x, dtype=float)
 
 
 def _saturation_limit(plant):
@@ -314,6 +386,8 @@ def _euclidean_step(n, fd):
     times; for a 2-DOF mimic plant (``fd.mimic2_parts``) the C call also
     does the forward dynamics' solve, calling back only CRBA and the
     nonlinear effects. Without the kernels, :func:`_rk4_euclidean` itself.
+    (:func:`_compiled_loop` runs these steps inside its own C loop; this
+    one serves the loop with saturation.)
     """
     kernels = _fast.kernels
     if kernels is None:
@@ -324,33 +398,17 @@ def _euclidean_step(n, fd):
     # the state it was given).
     qs, v2, v3, v4 = (np.empty(n) for _ in range(4))
     errors = _fast.KERNEL_INPUT_ERRORS
-    parts = getattr(fd, "mimic2_parts", None)
-    if parts is not None:
-        crba, nle, model, data, D = parts
-        step_mimic2 = kernels.rk4_step_mimic2
-
-        def rk4_compiled_mimic2(plant, fd, q, v, tau, h):
-            q_next, v_next = empty(n), empty(n)
-            try:
-                vv = step_mimic2(
-                    crba, nle, model, data, D, q, v, tau, qs, v2, v3, v4,
-                    q_next, v_next, h,
-                )
-            except errors:
-                return _rk4_euclidean(plant, fd, q, v, tau, h)
-            if vv is None:
-                raise np.linalg.LinAlgError("Matrix is not positive definite")
-            return q_next, v_next
-
-        return rk4_compiled_mimic2
+    plant_fd = getattr(fd, "mimic2_parts", None) or fd
     step = kernels.rk4_step
 
     def rk4_compiled(plant, fd, q, v, tau, h):
         q_next, v_next = empty(n), empty(n)
         try:
-            step(fd, q, v, tau, qs, v2, v3, v4, q_next, v_next, h)
+            vv = step(plant_fd, q, v, tau, qs, v2, v3, v4, q_next, v_next, h)
         except errors:
             return _rk4_euclidean(plant, fd, q, v, tau, h)
+        if vv is None:
+            raise np.linalg.LinAlgError("Matrix is not positive definite")
         return q_next, v_next
 
     return rk4_compiled
