@@ -5,8 +5,8 @@ is optional: where it does not compile the package still installs and runs
 its NumPy path (``finite_time_ctrl._fast``).
 """
 
-from pathlib import Path
 import shutil
+from pathlib import Path
 
 from setuptools import Extension, setup
 from setuptools.command.build_py import build_py
@@ -16,6 +16,7 @@ class BuildPyWithRobots(build_py):
     """Copy the repository's robots/*.urdf into the package as robots/."""
 
     def run(self):
+        """Build the Python files, then add the URDFs."""
         super().run()
         target = Path(self.build_lib) / "finite_time_ctrl" / "robots"
         target.mkdir(parents=True, exist_ok=True)

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign, fabs
+from numpy import copysign, fabs, power
 
+from . import _fast
 from .controllers import CTSM, FIDC, IDC
 from .simulate import _rk4_constants
 
@@ -26,6 +27,26 @@ def _same(values):
 def _stack(values):
     """A gain shared by all members stays (nv,); else stack to (N, nv)."""
     return values[0] if _same(values) else np.stack(values)
+
+
+def _compiled_law(law, numpy_law):
+    """Run ``law`` (a C kernel on (N, nv)) or, if it refuses, ``numpy_law``.
+
+    Both make the same operations in the same order (controllers/*.py,
+    ``_kernels.c``): the same bits whichever runs.
+    """
+    errors = _fast.KERNEL_INPUT_ERRORS
+
+    def compiled(Q, V, QD, VD, AD, out):
+        try:
+            return law(Q, V, QD, VD, AD, out)
+        except errors:
+            return numpy_law(Q, V, QD, VD, AD, out)
+
+    # Named after the law it computes (fidc, idc, ctsm), as without kernels.
+    compiled.__name__ = numpy_law.__name__
+    compiled.__qualname__ = numpy_law.__qualname__
+    return compiled
 
 
 def _batched_torque(controllers, n_threads):
@@ -79,7 +100,20 @@ def _batched_torque(controllers, n_threads):
             )
             return finish(Q, V, A, out)
 
-        return fidc
+        kernels = _fast.kernels
+        if kernels is None:
+            return fidc
+        n = len(controllers) * robot.nv
+        W, P, A = np.empty(2 * n), np.empty(2 * n), np.empty(n)
+        X = np.repeat([c0.a1, c0.a2], n)
+        flags = c0._sqrt_flags
+        law = kernels.fidc
+
+        def fidc_compiled(Q, V, QD, VD, AD, out):
+            law(power, Q, QD, V, VD, AD, Kp, Kd, W, P, A, X, flags)
+            return finish(Q, V, A.reshape(Q.shape), out)
+
+        return _compiled_law(fidc_compiled, fidc)
     if kind is IDC:
         Kp = _stack([c.Kp for c in controllers])
         Kd = _stack([c.Kd for c in controllers])
@@ -88,7 +122,17 @@ def _batched_torque(controllers, n_threads):
             A = AD - Kp * (Q - QD) - Kd * (V - VD)
             return finish(Q, V, A, out)
 
-        return idc
+        kernels = _fast.kernels
+        if kernels is None:
+            return idc
+        A_idc = np.empty(len(controllers) * robot.nv)
+        law_idc = kernels.idc
+
+        def idc_compiled(Q, V, QD, VD, AD, out):
+            law_idc(Q, QD, V, VD, AD, Kp, Kd, A_idc)
+            return finish(Q, V, A_idc.reshape(Q.shape), out)
+
+        return _compiled_law(idc_compiled, idc)
     beta = _stack([c.beta for c in controllers])
     k1 = _stack([c.k1 for c in controllers])
     k2 = _stack([c.k2 for c in controllers])
@@ -107,7 +151,43 @@ def _batched_torque(controllers, n_threads):
         )
         return finish(Q, V, A, out)
 
-    return ctsm
+    kernels = _fast.kernels
+    if kernels is None:
+        return ctsm
+    n = len(controllers) * robot.nv
+    W, P = np.empty(2 * n), np.empty(2 * n)
+    S, WS, PS, A_c = (np.empty(n) for _ in range(4))
+    X = np.concatenate(
+        [np.tile(gamma, len(controllers)), np.tile(tmg, len(controllers))]
+    )
+    sqrt_r = c0._sqrt_r
+    law_ctsm = kernels.ctsm
+
+    def ctsm_compiled(Q, V, QD, VD, AD, out):
+        law_ctsm(
+            power,
+            Q,
+            QD,
+            V,
+            VD,
+            AD,
+            beta,
+            ibg,
+            k1,
+            k2,
+            W,
+            P,
+            S,
+            WS,
+            PS,
+            A_c,
+            X,
+            r,
+            sqrt_r,
+        )
+        return finish(Q, V, A_c.reshape(Q.shape), out)
+
+    return _compiled_law(ctsm_compiled, ctsm)
 
 
 def _member_torque(controllers):
@@ -204,6 +284,38 @@ def _mimic_2dof_forward(plant):
         return A, bad
 
     return fd_mimic_2dof
+
+
+def _euclidean_step():
+    """Return the batched RK4 step for nq == nv: compiled where it can be.
+
+    ``_kernels.rk4_stage`` and ``rk4_final`` on the (N, n) arrays: the
+    operations of :func:`_rk4_euclidean`, in its order (same bits); that
+    function itself without the kernels.
+    """
+    kernels = _fast.kernels
+    if kernels is None:
+        return _rk4_euclidean
+    stage, final, empty = kernels.rk4_stage, kernels.rk4_final, np.empty
+    errors = _fast.KERNEL_INPUT_ERRORS
+
+    def rk4_compiled(plant, fd, q, v, tau, h):
+        qs, v2, v3, v4, q_next, v_next = (empty(v.shape) for _ in range(6))
+        hh, h6 = 0.5 * h, h / 6.0
+        try:
+            a1, b1 = fd(q, v, tau)
+            stage(q, v, v, a1, qs, v2, hh)
+            a2, b2 = fd(qs, v2, tau)
+            stage(q, v, v2, a2, qs, v3, hh)
+            a3, b3 = fd(qs, v3, tau)
+            stage(q, v, v3, a3, qs, v4, h)
+            a4, b4 = fd(qs, v4, tau)
+            final(q, v, v2, v3, v4, a1, a2, a3, a4, q_next, v_next, h6)
+        except errors:
+            return _rk4_euclidean(plant, fd, q, v, tau, h)
+        return q_next, v_next, b1 + b2 + b3 + b4
+
+    return rk4_compiled
 
 
 def _rk4_euclidean(plant, fd, q, v, tau, h):

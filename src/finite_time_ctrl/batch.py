@@ -26,7 +26,7 @@ import numpy as np
 from ._batch_kernels import (
     _batched_forward,
     _batched_torque,
-    _rk4_euclidean,
+    _euclidean_step,
     _rk4_lie_group,
 )
 from .controllers.base import Controller
@@ -180,7 +180,7 @@ def simulate_batch(
     TAUS = np.empty((n_steps + 1, n, plant.nv))
     torque = _batched_torque(controllers, n_threads)
     fd = _batched_forward(plant, n, n_threads)
-    step = _rk4_euclidean if plant.is_euclidean else _rk4_lie_group
+    step = _euclidean_step() if plant.is_euclidean else _rk4_lie_group
     with np.errstate(over="ignore", invalid="ignore"):
         n_done, failures = _lockstep_loop(
             plant,

@@ -93,9 +93,7 @@ def simulate(
     # The plant's cheapest forward dynamics (a bare ABA where it can be).
     fd = plant._fd
     step = (
-        _euclidean_step(plant.nv, fd)
-        if plant.is_euclidean
-        else _rk4_lie_group
+        _euclidean_step(plant.nv, fd) if plant.is_euclidean else _rk4_lie_group
     )
     # A diverging plant is detected below and reported by joint and time;
     # NumPy's overflow warnings on the way there would only repeat it.

@@ -100,9 +100,25 @@ class CTSM(Controller):
         """Return the acceleration of ``_feedback`` with the C kernel."""
         a_cmd = self._a_cmd
         kernels.ctsm(
-            power, q, q_d, v, v_d, a_d, self.beta, self._inv_beta_gamma,
-            self.k1, self.k2, self._work, self._pow, self._s, self._abs_s,
-            self._pow_s, a_cmd, self._exponents, self._r, self._sqrt_r,
+            power,
+            q,
+            q_d,
+            v,
+            v_d,
+            a_d,
+            self.beta,
+            self._inv_beta_gamma,
+            self.k1,
+            self.k2,
+            self._work,
+            self._pow,
+            self._s,
+            self._abs_s,
+            self._pow_s,
+            a_cmd,
+            self._exponents,
+            self._r,
+            self._sqrt_r,
         )
         return a_cmd
 

@@ -101,8 +101,18 @@ class FIDC(Controller):
             try:
                 a_cmd = self._a_cmd
                 kernels.fidc(
-                    power, q, q_d, v, v_d, a_d, self.Kp, self.Kd,
-                    self._work, self._pow, a_cmd, self._exponents,
+                    power,
+                    q,
+                    q_d,
+                    v,
+                    v_d,
+                    a_d,
+                    self.Kp,
+                    self.Kd,
+                    self._work,
+                    self._pow,
+                    a_cmd,
+                    self._exponents,
                     self._sqrt_flags,
                 )
             except _fast.KERNEL_INPUT_ERRORS:
