@@ -42,6 +42,16 @@ def _cpu() -> str:
     return platform.processor() or platform.machine()
 
 
+def _hot_path() -> str:
+    """Say whether the compiled kernels ran (FTC_KERNELS=0 disables them)."""
+    from finite_time_ctrl import _fast
+
+    if _fast.kernels is not None:
+        return "compiled kernels (finite_time_ctrl._kernels)"
+    why = "not built" if not _fast.built else "disabled by FTC_KERNELS=0"
+    return f"NumPy (the compiled kernels are {why})"
+
+
 def _versions() -> dict:
     import numpy
     import pinocchio
@@ -336,6 +346,7 @@ def markdown(env, r) -> str:
         f", MuJoCo {env['versions']['mujoco']}",
         f"- finite_time_ctrl {env['versions']['finite_time_ctrl']} at "
         f"commit {env['versions']['git_commit']}",
+        f"- Hot path: {env.get('hot_path', 'not recorded')}",
         f"- Load average before / after: {env['load_before']} / "
         f"{env['load_after']} (a shared machine: other processes may have "
         "been running)",
@@ -482,6 +493,7 @@ def main(argv=None):
         else os.cpu_count(),
         "versions": _versions(),
         "load_before": [round(x, 2) for x in os.getloadavg()],
+        "hot_path": _hot_path(),
         "repeats": args.repeat,
         "min_time": args.min_time,
         "command": "python benchmarks/run.py"
