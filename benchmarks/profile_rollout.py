@@ -8,6 +8,11 @@ Usage::
 Prints, per line of the loop, the RK4 step, the plant's forward dynamics
 and the controller, the time spent there: a line that is one Pinocchio call
 shows that call's cost, the rest is Python and NumPy overhead.
+
+With the compiled kernels (finite_time_ctrl._kernels) the loop and RK4 run
+in C (``simulate._compiled_loop`` is one line, ``run_loop``) and only the
+controller's lines are resolved; ``FTC_KERNELS=0 python
+benchmarks/profile_rollout.py ...`` profiles the NumPy path line by line.
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ def main(argv=None):
     prof = LineProfiler()
     targets = [
         sim_mod._loop,
+        sim_mod._compiled_loop,
         robot_mod.Robot._forward,
         type(ctrl).compute_torque,
         ftc.sig,

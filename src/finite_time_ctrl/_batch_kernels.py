@@ -104,14 +104,36 @@ def _batched_torque(controllers, n_threads):
         if kernels is None:
             return fidc
         n = len(controllers) * robot.nv
-        W, P, A = np.empty(2 * n), np.empty(2 * n), np.empty(n)
+        scratch = np.empty(5 * n)
+        W, P, A = scratch[: 2 * n], scratch[2 * n : 4 * n], scratch[4 * n :]
+        A2 = A.reshape(len(controllers), robot.nv)
         X = np.repeat([c0.a1, c0.a2], n)
         flags = c0._sqrt_flags
         law = kernels.fidc
 
         def fidc_compiled(Q, V, QD, VD, AD, out):
-            law(power, Q, QD, V, VD, AD, Kp, Kd, W, P, A, X, flags)
-            return finish(Q, V, A.reshape(Q.shape), out)
+            # rnea=None: the kernel leaves a_cmd in A; one rneaInParallel.
+            law(
+                power,
+                Q,
+                QD,
+                V,
+                VD,
+                AD,
+                Kp,
+                Kd,
+                scratch,
+                W,
+                P,
+                A,
+                X,
+                flags,
+                None,
+                None,
+                None,
+                None,
+            )
+            return finish(Q, V, A2, out)
 
         return _compiled_law(fidc_compiled, fidc)
     if kind is IDC:

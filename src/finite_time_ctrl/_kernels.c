@@ -128,38 +128,41 @@ call_power(PyObject *power, PyObject *x, PyObject *exponents, PyObject *out)
 }
 
 /* FIDC, Eq. (7):
- *   fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, w, p, out, exponents, flags)
- * w = [|e|, |de|]; p = power(w, exponents) by NumPy (into p);
- * out = a_d - copysign(Kp * |e|^a1, e) - copysign(Kd * |de|^a2, de),
- * with sqrt in place of the power where a flag bit says the exponent is
- * 0.5 (bit 0 for a1, bit 1 for a2). */
+ *   fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, scratch, w, p, a_cmd,
+ *        exponents, flags, rnea, model, data, D) -> tau, or None
+ * scratch is one buffer of 5 m entries, w, p, a_cmd its views [0, 2m),
+ * [2m, 4m), [4m, 5m) (made once by the caller). w = [|e|, |de|];
+ * p = power(w, exponents) by NumPy (into p); a_cmd = a_d
+ * - copysign(Kp * |e|^a1, e) - copysign(Kd * |de|^a2, de), with sqrt in
+ * place of the power where a flag bit says the exponent is 0.5 (bit 0 for
+ * a1, bit 1 for a2). Then, unless rnea is None (the batch calls
+ * rneaInParallel itself, and gets None), tau = rnea(model, data, q, v,
+ * a_cmd), called back, and tau += D * v when D is not None. */
 static PyObject *
 fidc(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
-    static const char *const names[] = {"q",  "q_d", "v", "v_d", "a_d",
-                                        "Kp", "Kd",  "w", "p",   "out"};
-    Py_buffer views[10];
-    if (check_nargs("fidc", nargs, 13) < 0)
+    static const char *const names[] = {"q",  "q_d", "v", "v_d",
+                                        "a_d", "Kp", "Kd", "scratch"};
+    Py_buffer views[8];
+    if (check_nargs("fidc", nargs, 18) < 0)
         return NULL;
-    long flags = PyLong_AsLong(args[12]);
+    long flags = PyLong_AsLong(args[13]);
     if (flags == -1 && PyErr_Occurred())
         return NULL;
     PyObject *const *arr = args + 1;
-    if (acquire(arr, 10, 0x380u, views, names) < 0)
+    if (acquire(arr, 8, 1u << 7, views, names) < 0)
         return NULL;
     Py_ssize_t m = count(&views[0]);
     if (check_len(views, names, 1, m) || check_len(views, names, 2, m)
         || check_len(views, names, 3, m) || check_len(views, names, 4, m)
         || check_gain(views, names, 5, m) || check_gain(views, names, 6, m)
-        || check_len(views, names, 7, 2 * m)
-        || check_len(views, names, 8, 2 * m)
-        || check_len(views, names, 9, m)) {
-        release(views, 10);
+        || check_len(views, names, 7, 5 * m)) {
+        release(views, 8);
         return NULL;
     }
     const double *q = D(0), *qd = D(1), *v = D(2), *vd = D(3), *ad = D(4);
     const double *kp = D(5), *kd = D(6);
-    double *w = D(7), *p = D(8), *out = D(9);
+    double *w = D(7), *p = w + 2 * m, *out = w + 4 * m;
     Py_ssize_t gp = count(&views[5]), gd = count(&views[6]);
     int sqrt1 = (flags & 1) != 0, sqrt2 = (flags & 2) != 0;
     for (Py_ssize_t i = 0; i < m; i++) {
@@ -167,8 +170,8 @@ fidc(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         w[m + i] = fabs(v[i] - vd[i]);
     }
     if (!(sqrt1 && sqrt2)
-        && call_power(args[0], arr[7], args[11], arr[8]) < 0) {
-        release(views, 10);
+        && call_power(args[0], args[9], args[12], args[10]) < 0) {
+        release(views, 8);
         return NULL;
     }
     for (Py_ssize_t i = 0; i < m; i++) {
@@ -180,8 +183,35 @@ fidc(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         double t2 = copysign(kd[i % gd] * p2, de);
         out[i] = ad[i] - t1 - t2;
     }
-    release(views, 10);
-    Py_RETURN_NONE;
+    PyObject *rnea = args[14], *Dv = args[17];
+    if (rnea == Py_None) {
+        release(views, 8);
+        Py_RETURN_NONE;
+    }
+    PyObject *rargs[5] = {args[15], args[16], arr[0], arr[2], args[11]};
+    PyObject *tau = PyObject_Vectorcall(rnea, rargs, 5, NULL);
+    if (tau != NULL && Dv != Py_None) {
+        static const char *const tn[] = {"tau", "D"};
+        PyObject *const td[2] = {tau, Dv};
+        Py_buffer tv[2];
+        if (acquire(td, 2, 1u, tv, tn) < 0) {
+            Py_CLEAR(tau);
+        } else {
+            if (count(&tv[0]) != m || count(&tv[1]) != m) {
+                PyErr_SetString(PyExc_ValueError,
+                                "rnea's result and D must match v");
+                Py_CLEAR(tau);
+            } else {
+                double *t = (double *)tv[0].buf;
+                const double *dd = (const double *)tv[1].buf;
+                for (Py_ssize_t i = 0; i < m; i++)
+                    t[i] += dd[i] * v[i];
+            }
+            release(tv, 2);
+        }
+    }
+    release(views, 8);
+    return tau;
 }
 
 /* IDC, Eq. (17): out = a_d - Kp * (q - q_d) - Kd * (v - v_d). */
@@ -894,8 +924,10 @@ out:
 
 static PyMethodDef methods[] = {
     {"fidc", (PyCFunction)(void (*)(void))fidc, METH_FASTCALL,
-     "fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, w, p, out, exponents, "
-     "sqrt_flags): the commanded acceleration of Eq. (7) into out."},
+     "fidc(power, q, q_d, v, v_d, a_d, Kp, Kd, scratch, w, p, a_cmd, "
+     "exponents, flags, rnea, model, data, D): the torque of Eq. (7), "
+     "rnea(model, data, q, v, a_cmd) + D v (None and a_cmd only if rnea "
+     "is None)."},
     {"idc", (PyCFunction)(void (*)(void))idc, METH_FASTCALL,
      "idc(q, q_d, v, v_d, a_d, Kp, Kd, out): the acceleration of Eq. (17)."},
     {"ctsm", (PyCFunction)(void (*)(void))ctsm, METH_FASTCALL,

@@ -18,7 +18,9 @@ they are built, so each path builds its own.
 from __future__ import annotations
 
 import contextlib
+import copy
 import os
+import pickle
 import subprocess
 import sys
 
@@ -140,6 +142,22 @@ def test_compiled_laws_give_the_numpy_bits(arm6, rng, law):
         with numpy_path():
             reference = ctrl.compute_torque(q, v, q_d, v_d, a_d)
         assert_same_bits(compiled, reference)
+
+
+@pytest.mark.parametrize("law", list(LAWS))
+def test_copied_controllers_give_the_same_torques(arm6, rng, law):
+    # The compiled FIDC writes through views of one scratch buffer, which
+    # pickle and deepcopy would copy as separate arrays: they are rebuilt.
+    ctrl = LAWS[law](arm6)
+    copies = [
+        pickle.loads(pickle.dumps(ctrl)),
+        copy.deepcopy(ctrl),
+        copy.copy(ctrl),
+    ]
+    for q, v, q_d, v_d, a_d in _random_inputs(rng, arm6.nv, 20):
+        want = ctrl.compute_torque(q, v, q_d, v_d, a_d).copy()
+        for c in copies:
+            assert_same_bits(c.compute_torque(q, v, q_d, v_d, a_d), want)
 
 
 @needs_kernels

@@ -77,18 +77,39 @@ class FIDC(Controller):
         # The compiled path (_fast.kernels.fidc): |e| and |de| into one
         # workspace, both powers in one NumPy call made from C (exponents
         # per entry: the same bits as two calls with 0-d exponents), the
-        # rest in C. NumPy's `x ** 0.5` with a 0-d exponent is sqrt,
-        # not pow: the kernel takes sqrt itself for an exponent of 0.5.
-        self._work = np.empty(2 * nv)
-        self._pow = np.empty(2 * nv)
+        # rest in C, then the RNEA called back. NumPy's `x ** 0.5` with a
+        # 0-d exponent is sqrt, not pow: the kernel takes sqrt itself for
+        # an exponent of 0.5. One scratch buffer, [w | p | a_cmd].
+        self._bind_scratch()
         self._exponents = np.repeat([self.a1, self.a2], nv)
         self._sqrt_flags = int(self.a1 == 0.5) | 2 * int(self.a2 == 0.5)
-        self._a_cmd = np.empty(nv)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
         else:
             self.finite_time = False
+
+    def _bind_scratch(self):
+        """Make the compiled path's buffer [w | p | a_cmd] and its views."""
+        nv = self.robot.nv
+        self._scratch = np.empty(5 * nv)
+        self._w = self._scratch[: 2 * nv]
+        self._p = self._scratch[2 * nv : 4 * nv]
+        self._a_cmd = self._scratch[4 * nv :]
+
+    def __getstate__(self):
+        """Pickle without the scratch buffer (rebuilt on unpickling)."""
+        state = self.__dict__.copy()
+        for name in ("_scratch", "_w", "_p", "_a_cmd"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state):
+        """Restore a pickled FIDC; its views must view its own buffer."""
+        # Pickle and deepcopy copy views as separate arrays: the kernel
+        # would write into one buffer and NumPy's power into another.
+        self.__dict__.update(state)
+        self._bind_scratch()
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
@@ -98,9 +119,9 @@ class FIDC(Controller):
         # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
         kernels = _fast.kernels
         if kernels is not None and self._euclidean:
+            robot = self.robot
             try:
-                a_cmd = self._a_cmd
-                kernels.fidc(
+                return kernels.fidc(
                     power,
                     q,
                     q_d,
@@ -109,16 +130,20 @@ class FIDC(Controller):
                     a_d,
                     self.Kp,
                     self.Kd,
-                    self._work,
-                    self._pow,
-                    a_cmd,
+                    self._scratch,
+                    self._w,
+                    self._p,
+                    self._a_cmd,
                     self._exponents,
                     self._sqrt_flags,
+                    pin.rnea,
+                    self._model,
+                    self._data,
+                    robot.damping if robot._has_damping else None,
                 )
             except _fast.KERNEL_INPUT_ERRORS:
-                a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        else:
-            a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+                pass
+        a_cmd = self._feedback(q, v, q_d, v_d, a_d)
         tau = pin.rnea(self._model, self._data, q, v, a_cmd)
         if self.robot._has_damping:
             tau += self.robot.damping * v
