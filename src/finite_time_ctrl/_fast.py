@@ -16,18 +16,17 @@ import os
 kernels = None
 """The ``_kernels`` module, or None when the NumPy path runs."""
 
-built = False
+try:
+    from . import _kernels as compiled
+except ImportError:  # pragma: no cover - depends on the build
+    compiled = None
+"""The ``_kernels`` module if it was built, whatever ``FTC_KERNELS`` says."""
+
+built = compiled is not None
 """Whether the compiled extension is importable at all."""
 
-try:
-    from . import _kernels as _compiled
-except ImportError:  # pragma: no cover - depends on the build
-    _compiled = None
-else:
-    built = True
-
-if _compiled is not None and os.environ.get("FTC_KERNELS", "1") != "0":
-    kernels = _compiled
+if compiled is not None and os.environ.get("FTC_KERNELS", "1") != "0":
+    kernels = compiled
 
 # What a kernel raises for an argument it cannot read as a contiguous
 # float64 buffer of the right length (a strided view, a list, ...): the

@@ -11,8 +11,10 @@ cent of arguments on AVX-512 CPUs) would each show up as a last-bit
 difference, which the finite-time laws then amplify along a rollout.
 
 The NumPy path is selected by setting ``_fast.kernels`` to None, as
-``FTC_KERNELS=0`` does at import; robots bind their forward dynamics when
-they are built, so each path builds its own.
+``FTC_KERNELS=0`` does at import, and the compiled one by setting it to
+the built module (so these tests compare both paths whatever
+``FTC_KERNELS`` says); robots bind their forward dynamics when they are
+built, so each path builds its own.
 """
 
 from __future__ import annotations
@@ -50,13 +52,25 @@ def assert_same_bits(a, b):
 
 
 @contextlib.contextmanager
-def numpy_path():
+def _path(kernels):
     saved = _fast.kernels
-    _fast.kernels = None
+    _fast.kernels = kernels
     try:
         yield
     finally:
         _fast.kernels = saved
+
+
+def numpy_path():
+    return _path(None)
+
+
+def compiled_path():
+    # Whatever FTC_KERNELS says: these tests compare the two paths.
+    return _path(_fast.compiled)
+
+
+K = _fast.compiled
 
 
 # ----------------------------------------------------------------------
@@ -138,7 +152,8 @@ def _random_inputs(rng, n, count):
 def test_compiled_laws_give_the_numpy_bits(arm6, rng, law):
     ctrl = LAWS[law](arm6)
     for q, v, q_d, v_d, a_d in _random_inputs(rng, arm6.nv, 300):
-        compiled = ctrl.compute_torque(q, v, q_d, v_d, a_d).copy()
+        with compiled_path():
+            compiled = ctrl.compute_torque(q, v, q_d, v_d, a_d).copy()
         with numpy_path():
             reference = ctrl.compute_torque(q, v, q_d, v_d, a_d)
         assert_same_bits(compiled, reference)
@@ -169,9 +184,14 @@ def test_inputs_the_kernel_cannot_read_take_the_numpy_path(arm6, rng, law):
     ctrl = LAWS[law](arm6)
     n = arm6.nv
     q, v, q_d, v_d, a_d = next(_random_inputs(rng, n, 1))
-    expected = ctrl.compute_torque(q, v, q_d, v_d, a_d).copy()
+    with compiled_path():
+        expected = ctrl.compute_torque(q, v, q_d, v_d, a_d).copy()
+        _check_fallbacks(ctrl, n, (q, v, q_d, v_d, a_d), expected)
+
+
+def _check_fallbacks(ctrl, n, state, expected):
     wide = np.empty((5, 2 * n))
-    for row, x in zip(wide, (q, v, q_d, v_d, a_d)):
+    for row, x in zip(wide, state):
         row[::2] = x
     strided = [row[::2] for row in wide]
     assert not strided[0].flags.c_contiguous
@@ -184,7 +204,7 @@ def test_inputs_the_kernel_cannot_read_take_the_numpy_path(arm6, rng, law):
 
 @needs_kernels
 def test_kernels_refuse_wrong_buffers_with_a_clear_error():
-    k = _fast.kernels
+    k = K
     x, out = np.ones(3), np.empty(3)
     with pytest.raises(ValueError, match="q_d has 2 entries; expected 3"):
         k.idc(x, np.ones(2), x, x, x, x, x, out)
@@ -217,20 +237,23 @@ def test_batched_compiled_laws_give_the_numpy_bits(arm6, rng, law):
                 setattr(c, name, getattr(c, name) * (1.0 + 0.1 * i))
         if hasattr(c, "beta"):
             c._inv_beta_gamma = 1.0 / (c.beta * c.gamma)
-    compiled = _batched_torque(ctrls, 1)
+    with compiled_path():
+        compiled = _batched_torque(ctrls, 1)
     with numpy_path():
         reference = _batched_torque(ctrls, 1)
     for _ in range(20):
         rows = list(_random_inputs(rng, n, n_members))
         Q, V, QD, VD, AD = (np.array(x) for x in zip(*rows))
-        got = compiled(Q, V, QD, VD, AD, np.empty((n_members, n)))
+        with compiled_path():
+            got = compiled(Q, V, QD, VD, AD, np.empty((n_members, n)))
+            # ... and each member is its single controller's torque.
+            for i, c in enumerate(ctrls):
+                assert_same_bits(
+                    got[i],
+                    c.compute_torque(Q[i], V[i], QD[i], VD[i], AD[i]),
+                )
         want = reference(Q, V, QD, VD, AD, np.empty((n_members, n)))
         assert_same_bits(got, want)
-        # ... and each member is its single controller's torque.
-        for i, c in enumerate(ctrls):
-            assert_same_bits(
-                got[i], c.compute_torque(Q[i], V[i], QD[i], VD[i], AD[i])
-            )
 
 
 # ----------------------------------------------------------------------
@@ -251,7 +274,8 @@ PLANTS = {
 @needs_kernels
 @pytest.mark.parametrize("plant", list(PLANTS))
 def test_compiled_rk4_step_gives_the_numpy_bits(rng, plant):
-    robot = PLANTS[plant]()
+    with compiled_path():
+        robot = PLANTS[plant]()
     with numpy_path():
         numpy_fd = PLANTS[plant]()._fd
     n, h = robot.nv, 1e-3
@@ -260,7 +284,7 @@ def test_compiled_rk4_step_gives_the_numpy_bits(rng, plant):
     for _ in range(50):
         q, v, tau = rng.standard_normal((3, n))
         work = [np.empty(n) for _ in range(6)]
-        vv = _fast.kernels.rk4_step(fd, q, v, tau, *work, h)
+        vv = K.rk4_step(fd, q, v, tau, *work, h)
         q_ref, v_ref = _rk4_euclidean(robot, numpy_fd, q, v, tau, h)
         assert_same_bits(work[4], q_ref)
         assert_same_bits(work[5], v_ref)
@@ -300,8 +324,9 @@ def test_compiled_rollouts_give_the_numpy_bits(plant, law, options):
     # 1 s: long enough for a finite-time law to amplify any last-bit
     # difference far above round-off (docs/performance.md).
     args = dict(t_final=1.0, dt=1e-3, **options)
-    robot, ctrl, traj, q0 = _case(plant, law)
-    compiled = ftc.simulate(robot, ctrl, traj, q0, **args)
+    with compiled_path():
+        robot, ctrl, traj, q0 = _case(plant, law)
+        compiled = ftc.simulate(robot, ctrl, traj, q0, **args)
     with numpy_path():
         robot, ctrl, traj, q0 = _case(plant, law)
         reference = ftc.simulate(robot, ctrl, traj, q0, **args)
@@ -325,7 +350,8 @@ def test_divergence_is_reported_alike(plant):
             robot, ctrl, traj, q0, t_final=1.0, dt=1e-2, throw=False
         )
 
-    compiled = run()
+    with compiled_path():
+        compiled = run()
     with numpy_path():
         reference = run()
     assert not compiled.success and "diverged" in compiled.message
@@ -368,7 +394,7 @@ def test_loop_reports_a_failed_solve_and_propagates_other_errors():
             raise np.linalg.LinAlgError("not positive definite")
         return np.zeros(2)
 
-    assert _fast.kernels.run_loop(*_loop_args(fd)) == (3, 1)
+    assert K.run_loop(*_loop_args(fd)) == (3, 1)
 
     def crba(model, data, q):
         return np.array([[1.0, 2.0], [2.0, 1.0]])  # det < 0
@@ -377,13 +403,13 @@ def test_loop_reports_a_failed_solve_and_propagates_other_errors():
         return np.zeros(2)
 
     parts = (crba, nle, None, None, None)
-    assert _fast.kernels.run_loop(*_loop_args(parts)) == (1, 1)
+    assert K.run_loop(*_loop_args(parts)) == (1, 1)
 
     def broken(q, v, tau):
         raise RuntimeError("the plant is broken")
 
     with pytest.raises(RuntimeError, match="the plant is broken"):
-        _fast.kernels.run_loop(*_loop_args(broken))
+        K.run_loop(*_loop_args(broken))
 
 
 @needs_kernels
@@ -401,7 +427,7 @@ def test_loop_hands_each_sample_its_own_state_and_converts_torques():
         return np.asarray(tau) - v
 
     args = _loop_args(fd, torque=torque)
-    assert _fast.kernels.run_loop(*args) == (6, 0)
+    assert K.run_loop(*args) == (6, 0)
     Q, TAU = args[6], args[8]
     np.testing.assert_array_equal(TAU, np.tile([1.0, -1.0], (6, 1)))
     assert len(seen) == 6
