@@ -17,8 +17,6 @@ move = ftc.trajectories.Quintic(panda, q_start, q_goal, duration=2.0)
 ftc.check_limits(panda, move)  # raises if the motion leaves the limits
 
 fidc = ftc.FIDC(panda, Kp=50.0, Kd=25.0, a1=0.5)
-rollout = ftc.simulate(
-    panda, fidc, move, q_start + 0.05, t_final=3.0, dt=1e-3
-)
+rollout = ftc.simulate(panda, fidc, move, q_start + 0.05, t_final=3.0, dt=1e-3)
 print("settling to 1e-4 rad [s]:", ftc.metrics.settling_time(rollout, 1e-4))
 print("final |e| [rad]:", np.abs(rollout.e[-1]).max())

@@ -6,8 +6,9 @@ import warnings
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign, fabs
+from numpy import copysign, fabs, power
 
+from .. import _fast
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -73,11 +74,42 @@ class FIDC(Controller):
         # Python float operand on every call, which costs half the power.
         # Build a new controller to change them.
         self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
+        # The compiled path (_fast.kernels.fidc): |e| and |de| into one
+        # workspace, both powers in one NumPy call made from C (exponents
+        # per entry: the same bits as two calls with 0-d exponents), the
+        # rest in C, then the RNEA called back. NumPy's `x ** 0.5` with a
+        # 0-d exponent is sqrt, not pow: the kernel takes sqrt itself for
+        # an exponent of 0.5. One scratch buffer, [w | p | a_cmd].
+        self._bind_scratch()
+        self._exponents = np.repeat([self.a1, self.a2], nv)
+        self._sqrt_flags = int(self.a1 == 0.5) | 2 * int(self.a2 == 0.5)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
         else:
             self.finite_time = False
+
+    def _bind_scratch(self):
+        """Make the compiled path's buffer [w | p | a_cmd] and its views."""
+        nv = self.robot.nv
+        self._scratch = np.empty(5 * nv)
+        self._w = self._scratch[: 2 * nv]
+        self._p = self._scratch[2 * nv : 4 * nv]
+        self._a_cmd = self._scratch[4 * nv :]
+
+    def __getstate__(self):
+        """Pickle without the scratch buffer (rebuilt on unpickling)."""
+        state = self.__dict__.copy()
+        for name in ("_scratch", "_w", "_p", "_a_cmd"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state):
+        """Restore a pickled FIDC; its views must view its own buffer."""
+        # Pickle and deepcopy copy views as separate arrays: the kernel
+        # would write into one buffer and NumPy's power into another.
+        self.__dict__.update(state)
+        self._bind_scratch()
 
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
@@ -85,20 +117,50 @@ class FIDC(Controller):
         # costs about as much as the RNEA itself, so the feedback is written
         # with as few of them as possible. Kp > 0, hence
         # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
+        kernels = _fast.kernels
+        if kernels is not None and self._euclidean:
+            robot = self.robot
+            try:
+                return kernels.fidc(
+                    power,
+                    q,
+                    q_d,
+                    v,
+                    v_d,
+                    a_d,
+                    self.Kp,
+                    self.Kd,
+                    self._scratch,
+                    self._w,
+                    self._p,
+                    self._a_cmd,
+                    self._exponents,
+                    self._sqrt_flags,
+                    pin.rnea,
+                    self._model,
+                    self._data,
+                    robot.damping if robot._has_damping else None,
+                )
+            except _fast.KERNEL_INPUT_ERRORS:
+                pass
+        a_cmd = self._feedback(q, v, q_d, v_d, a_d)
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau += self.robot.damping * v
+        return tau
+
+    def _feedback(self, q, v, q_d, v_d, a_d):
+        """Return the commanded acceleration of Eq. (7) with NumPy."""
         if self._euclidean:
             e = q - q_d
         else:
             e = pin.difference(self._model, q_d, q)
         de = v - v_d
-        a_cmd = (
+        return (
             a_d
             - copysign(self.Kp * fabs(e) ** self._a1, e)
             - copysign(self.Kd * fabs(de) ** self._a2, de)
         )
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
 
     def _gains(self):
         return {"Kp": self.Kp, "Kd": self.Kd, "a1": self.a1, "a2": self.a2}
