@@ -5,6 +5,7 @@ from __future__ import annotations
 import abc
 
 import numpy as np
+import pinocchio as pin
 
 from ..robot import Robot
 
@@ -92,9 +93,26 @@ class Controller(abc.ABC):
         arrays of shapes (nq,), (nv,), (nq,), (nv,), (nv,).
         """
 
+    def _position_error(self, q, q_d):
+        """Return e of Eq. (5), shape (nv,).
+
+        ``q - q_d`` where nq = nv; Pinocchio's ``difference(q_d, q)`` on the
+        joints' Lie groups otherwise (continuous joints store cos/sin).
+        """
+        if self._euclidean:
+            return q - q_d
+        return pin.difference(self._model, q_d, q)
+
     def _errors(self, q, v, q_d, v_d):
         """Return (e, de) of Eq. (5), each of shape (nv,)."""
-        return self.robot.difference(q_d, q), v - v_d
+        return self._position_error(q, q_d), v - v_d
+
+    def _rnea_torque(self, q, v, a_cmd):
+        """Return ``rnea(q, v, a_cmd) + D v``: M a_cmd + C v + D v + g."""
+        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
+        if self.robot._has_damping:
+            tau += self.robot.damping * v
+        return tau
 
     def _gains(self) -> dict:
         return {}

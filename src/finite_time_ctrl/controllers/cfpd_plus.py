@@ -60,10 +60,7 @@ class CFPDPlus(Controller):
     def compute_torque(self, q, v, q_d, v_d, a_d):
         """Return Eq. (19), shape (nv,)."""
         model, data = self._model, self._data
-        if self._euclidean:
-            e = q - q_d
-        else:
-            e = pin.difference(model, q_d, q)
+        e = self._position_error(q, q_d)
         de = v - v_d
         tau = pin.computeCoriolisMatrix(model, data, q, v) @ v_d
         tau += pin.rnea(model, data, q, self._zero_v, a_d)

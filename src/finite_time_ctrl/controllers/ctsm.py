@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 from numpy import copysign, fabs, power
 
 from .. import _fast
@@ -91,10 +90,7 @@ class CTSM(Controller):
                 a_cmd = self._feedback(q, v, q_d, v_d, a_d)
         else:
             a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
+        return self._rnea_torque(q, v, a_cmd)
 
     def _kernel_feedback(self, kernels, q, v, q_d, v_d, a_d):
         """Return the acceleration of ``_feedback`` with the C kernel."""
@@ -125,10 +121,7 @@ class CTSM(Controller):
     def _feedback(self, q, v, q_d, v_d, a_d):
         """Return the commanded acceleration of Eq. (18) with NumPy."""
         # beta, k2, 1/(beta gamma) > 0: c Sig(x)^a = copysign(c |x|^a, x).
-        if self._euclidean:
-            e = q - q_d
-        else:
-            e = pin.difference(self._model, q_d, q)
+        e = self._position_error(q, q_d)
         de = v - v_d
         ade = fabs(de)
         s = e + copysign(self.beta * ade**self.gamma, de)

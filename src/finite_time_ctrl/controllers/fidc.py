@@ -144,17 +144,11 @@ class FIDC(Controller):
             except _fast.KERNEL_INPUT_ERRORS:
                 pass
         a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
+        return self._rnea_torque(q, v, a_cmd)
 
     def _feedback(self, q, v, q_d, v_d, a_d):
         """Return the commanded acceleration of Eq. (7) with NumPy."""
-        if self._euclidean:
-            e = q - q_d
-        else:
-            e = pin.difference(self._model, q_d, q)
+        e = self._position_error(q, q_d)
         de = v - v_d
         return (
             a_d

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from .. import _fast
 from ._gains import diagonal_gain
@@ -55,17 +54,11 @@ class IDC(Controller):
                 a_cmd = self._feedback(q, v, q_d, v_d, a_d)
         else:
             a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        tau = pin.rnea(self._model, self._data, q, v, a_cmd)
-        if self.robot._has_damping:
-            tau += self.robot.damping * v
-        return tau
+        return self._rnea_torque(q, v, a_cmd)
 
     def _feedback(self, q, v, q_d, v_d, a_d):
         """Return the commanded acceleration of Eq. (17) with NumPy."""
-        if self._euclidean:
-            e = q - q_d
-        else:
-            e = pin.difference(self._model, q_d, q)
+        e = self._position_error(q, q_d)
         return a_d - self.Kp * e - self.Kd * (v - v_d)
 
     def _gains(self):
