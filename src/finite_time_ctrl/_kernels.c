@@ -391,6 +391,36 @@ rk4_final(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 }
 
 /* ------------------------------------------------------------------ */
+/* The closed form of robot._solve_spd for a 2x2 M read through its strides
+ * (CRBA returns Fortran order): b = tau - D v - h (tau - h when d is NULL),
+ * acc = M^-1 b. Returns 0, or 1 (acc untouched) when M is not positive
+ * definite (m00 > 0 and det > 0 fail). */
+static int
+solve2(const Py_buffer *mv, const double *tau, const double *d,
+       const double *v, const double *h, double *acc)
+{
+    const char *base = (const char *)mv->buf;
+    Py_ssize_t s0 = mv->strides[0], s1 = mv->strides[1];
+    double m00 = *(const double *)(base);
+    double m01 = *(const double *)(base + s1);
+    double m10 = *(const double *)(base + s0);
+    double m11 = *(const double *)(base + s0 + s1);
+    double b0, b1;
+    if (d != NULL) {
+        b0 = tau[0] - d[0] * v[0] - h[0];
+        b1 = tau[1] - d[1] * v[1] - h[1];
+    } else {
+        b0 = tau[0] - h[0];
+        b1 = tau[1] - h[1];
+    }
+    double det = m00 * m11 - m01 * m10;
+    if (!(m00 > 0.0 && det > 0.0))
+        return 1;
+    acc[0] = (m11 * b0 - m01 * b1) / det;
+    acc[1] = (m00 * b1 - m10 * b0) / det;
+    return 0;
+}
+
 /* Forward dynamics of a 2-DOF mimic plant: b = tau - h, or
  * b = tau - D * v - h with damping (D may be None), then the closed form
  * of robot._solve_spd. Returns False (out untouched) when M is not
@@ -440,31 +470,9 @@ solve_spd2(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         goto done;
     }
     {
-        const char *base = (const char *)mv.buf;
-        Py_ssize_t s0 = mv.strides[0], s1 = mv.strides[1];
-        double m00 = *(const double *)(base);
-        double m01 = *(const double *)(base + s1);
-        double m10 = *(const double *)(base + s0);
-        double m11 = *(const double *)(base + s0 + s1);
-        const double *tau = D(0), *h = D(1), *v = D(2);
-        double *out = D(3);
-        double b0, b1;
-        if (damped) {
-            const double *d = (const double *)dv.buf;
-            b0 = tau[0] - d[0] * v[0] - h[0];
-            b1 = tau[1] - d[1] * v[1] - h[1];
-        } else {
-            b0 = tau[0] - h[0];
-            b1 = tau[1] - h[1];
-        }
-        double det = m00 * m11 - m01 * m10;
-        if (!(m00 > 0.0 && det > 0.0)) {
-            result = Py_False;
-        } else {
-            out[0] = (m11 * b0 - m01 * b1) / det;
-            out[1] = (m00 * b1 - m10 * b0) / det;
-            result = Py_True;
-        }
+        const double *d = damped ? (const double *)dv.buf : NULL;
+        int singular = solve2(&mv, D(0), d, D(2), D(1), D(3));
+        result = singular ? Py_False : Py_True;
         Py_INCREF(result);
     }
 done:
@@ -619,31 +627,7 @@ mimic2_fd(PyObject *const *cb, PyObject *qo, PyObject *vo,
                         "crba must give a 2x2 and nle a 2-vector of float64");
         goto out0;
     }
-    {
-        const char *base = (const char *)mv.buf;
-        Py_ssize_t s0 = mv.strides[0], s1 = mv.strides[1];
-        double m00 = *(const double *)(base);
-        double m01 = *(const double *)(base + s1);
-        double m10 = *(const double *)(base + s0);
-        double m11 = *(const double *)(base + s0 + s1);
-        const double *hh = (const double *)hv.buf;
-        double b0, b1;
-        if (d != NULL) {
-            b0 = tau[0] - d[0] * v[0] - hh[0];
-            b1 = tau[1] - d[1] * v[1] - hh[1];
-        } else {
-            b0 = tau[0] - hh[0];
-            b1 = tau[1] - hh[1];
-        }
-        double det = m00 * m11 - m01 * m10;
-        if (!(m00 > 0.0 && det > 0.0)) {
-            status = 1;
-        } else {
-            acc[0] = (m11 * b0 - m01 * b1) / det;
-            acc[1] = (m00 * b1 - m10 * b0) / det;
-            status = 0;
-        }
-    }
+    status = solve2(&mv, tau, d, v, (const double *)hv.buf, acc);
 out0:
     PyBuffer_Release(&hv);
 out1:
