@@ -1,14 +1,14 @@
-"""Build of the optional C extension and the bundled URDFs.
+"""The bundled URDFs go into the wheel; everything else is pyproject.toml.
 
-Everything else is declared in pyproject.toml. ``finite_time_ctrl._kernels``
-is optional: where it does not compile the package still installs and runs
-its NumPy path (``finite_time_ctrl._fast``).
+``robots/*.urdf`` at the repository root (where a checkout finds them) is
+copied into the package as ``finite_time_ctrl/robots`` when the wheel is
+built.
 """
 
 import shutil
 from pathlib import Path
 
-from setuptools import Extension, setup
+from setuptools import setup
 from setuptools.command.build_py import build_py
 
 
@@ -24,12 +24,4 @@ class BuildPyWithRobots(build_py):
             shutil.copy2(urdf, target / urdf.name)
 
 
-kernels = Extension(
-    "finite_time_ctrl._kernels",
-    sources=["src/finite_time_ctrl/_kernels.c"],
-    # Same bits as NumPy: no fused multiply-add, no fast-math reordering.
-    extra_compile_args=["-O2", "-ffp-contract=off", "-fno-fast-math"],
-    optional=True,
-)
-
-setup(ext_modules=[kernels], cmdclass={"build_py": BuildPyWithRobots})
+setup(cmdclass={"build_py": BuildPyWithRobots})

@@ -12,14 +12,14 @@ from finite_time_ctrl.paper import GAINS, Q0
 from finite_time_ctrl.trajectories import PaperTrajectory
 
 arm = ftc.load_robot("paper_2dof")
-a1 = GAINS["FIDC"]["a1"]
+a1 = GAINS["fidc"]["a1"]
 a2 = 2 * a1 / (1 + a1)
 scales = np.linspace(0.75, 2.0, 6)
 controllers = [
     ftc.FIDC(
         arm,
-        Kp=c**2 * np.array(GAINS["FIDC"]["Kp"]),
-        Kd=c ** (2 - a2) * np.array(GAINS["FIDC"]["Kd"]),
+        Kp=c**2 * np.array(GAINS["fidc"]["Kp"]),
+        Kd=c ** (2 - a2) * np.array(GAINS["fidc"]["Kd"]),
         a1=a1,
     )
     for c in scales

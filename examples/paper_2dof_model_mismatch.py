@@ -21,11 +21,11 @@ model.inertias[link2] = pin.Inertia(
 )
 plant = ftc.Robot(model, name="paper_2dof (heavier link 2)")
 
-for name, cls in (("FIDC", ftc.FIDC), ("IDC", ftc.IDC)):
+for name, cls in (("fidc", ftc.FIDC), ("idc", ftc.IDC)):
     ctrl = cls(nominal, **GAINS[name])
     ro = ftc.simulate(plant, ctrl, PaperTrajectory(), Q0, t_final=5.0, dt=1e-3)
     late = ro.t >= 4.0
     print(
-        f"{name}: max |e| over the last second [rad]:",
+        f"{cls.label}: max |e| over the last second [rad]:",
         np.abs(ro.e[late]).max(axis=0),
     )

@@ -5,10 +5,18 @@ finite-time inverse dynamics controller (FIDC) of [SuZheng2011]_ and the
 three controllers it is compared with.
 """
 
-from . import metrics, trajectories
+from . import integrators, metrics, plants, trajectories
 from ._sig import sig
-from .batch import simulate_batch
-from .controllers import CTSM, FIDC, IDC, CFPDPlus, Controller
+from ._version import __version__
+from .controllers import (
+    CTSM,
+    FIDC,
+    IDC,
+    PID,
+    CFPDPlus,
+    Controller,
+    InverseDynamicsController,
+)
 from .exceptions import (
     FiniteTimeCtrlError,
     GainError,
@@ -25,12 +33,11 @@ from .exceptions import (
 )
 from .limits import check_limits
 from .loading import load_robot
+from .plants import PinocchioPlant, Plant
 from .registry import known_robots
 from .robot import Robot
 from .rollout import Rollout
-from .simulate import simulate
-
-__version__ = "0.1.0"
+from .simulate import simulate, simulate_batch
 
 __all__ = [
     "CFPDPlus",
@@ -40,22 +47,29 @@ __all__ = [
     "FiniteTimeCtrlError",
     "GainError",
     "IDC",
+    "InverseDynamicsController",
     "LimitWarning",
     "ModelError",
     "ModelWarning",
+    "PID",
+    "PinocchioPlant",
+    "Plant",
     "Robot",
     "RobotNotFoundError",
     "RolloutFileError",
-    "SettingError",
     "Rollout",
+    "SettingError",
     "ShapeError",
     "SimulationError",
     "TrajectoryError",
-    "check_limits",
-    "known_robots",
     "ViewerError",
+    "__version__",
+    "check_limits",
+    "integrators",
+    "known_robots",
     "load_robot",
     "metrics",
+    "plants",
     "sig",
     "simulate",
     "simulate_batch",

@@ -96,13 +96,21 @@ _STYLE = {
 }
 
 
-def paper_figures(rollouts: dict, out_dir) -> list[Path]:
+#: Figure file formats offered by ``--format``.
+FORMATS = ("png", "pdf", "svg")
+
+
+def paper_figures(
+    rollouts: dict, out_dir, *, fmt: str = "png", dpi: float = 110
+) -> list[Path]:
     """Draw Figs 1–10 and write them as ``fig01.png`` … ``fig10.png``.
 
     Args:
         rollouts: Rollouts keyed by ``"FIDC"``, ``"IDC"``, ``"CTSM"``,
             ``"CFPD+"``.
         out_dir: Output directory.
+        fmt: File format, one of :data:`FORMATS`.
+        dpi: Resolution of raster formats [dots per inch].
 
     Returns:
         The paths written.
@@ -141,8 +149,8 @@ def paper_figures(rollouts: dict, out_dir) -> list[Path]:
         axes[-1].set_xlabel("time [s]")
         fig.suptitle(f"Fig. {number}. {title}", fontsize=11)
         fig.tight_layout()
-        path = out_dir / f"fig{number:02d}.png"
-        fig.savefig(path, dpi=110)
+        path = out_dir / f"fig{number:02d}.{fmt}"
+        fig.savefig(path, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import difflib
+import functools
 import os
 import tempfile
 from pathlib import Path
@@ -21,15 +22,13 @@ import pinocchio as pin
 
 from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
-from .robot import Robot
+from .robot import MIMIC_JOINT, Robot
 from .validation import (
     check_model,
     check_urdf,
     parse_urdf_xml,
     refuse_floating_base,
 )
-
-_MIMIC = "JointModelMimic"
 
 
 def load_robot(
@@ -108,21 +107,27 @@ def load_robot(
                 f"viscous_friction[{i}]={float(f[i])!r}"
             )
         damping = damping + f
-    robot = Robot(
-        model, name=name, urdf_path=urdf, package_dirs=dirs, damping=damping
-    )
+    # How to build this robot again: a Robot with mimic joints pickles
+    # through it (Pinocchio cannot, see Robot.__getstate__).
+    recipe = None
     if urdf is not None:
-        # How to build this robot again: Robot pickles models with mimic
-        # joints through it (Pinocchio cannot, see Robot.__getstate__).
-        robot._recipe = {
-            "name_or_path": str(Path(urdf).resolve()),
-            "package_dirs": dirs,
-            "locked_joints": tuple(locked_joints),
-            "q_locked": None if q_locked is None else np.array(q_locked),
-            "viscous_friction": viscous_friction,
-            "strict": strict,
-        }
-    return robot
+        recipe = functools.partial(
+            load_robot,
+            str(Path(urdf).resolve()),
+            package_dirs=dirs,
+            locked_joints=tuple(locked_joints),
+            q_locked=None if q_locked is None else np.array(q_locked),
+            viscous_friction=viscous_friction,
+            strict=strict,
+        )
+    return Robot(
+        model,
+        name=name,
+        urdf_path=urdf,
+        package_dirs=dirs,
+        damping=damping,
+        recipe=recipe,
+    )
 
 
 def _resolve(name_or_path):
@@ -222,7 +227,7 @@ def _lock(model: pin.Model, names, q_locked) -> pin.Model:
     # with their primary, and refuse a follower on its own.
     for i in range(1, model.njoints):
         joint = model.joints[i]
-        if joint.shortname() != _MIMIC:
+        if joint.shortname() != MIMIC_JOINT:
             continue
         primary = next(
             k

@@ -10,9 +10,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from . import metrics
-from .controllers import CTSM, FIDC, IDC, CFPDPlus
+from .controllers import controller_class
 from .loading import load_robot
+from .report import metrics_document
 from .simulate import simulate
 from .trajectories import PaperTrajectory
 
@@ -23,21 +23,19 @@ DT = 1e-3
 #: Duration of the figures of Section 5 [s].
 T_FINAL = 5.0
 
-#: The gains of Section 5, keyed by the paper's controller names.
+#: The gains of Section 5, keyed by the controllers' registered names.
 GAINS = {
-    "FIDC": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
-    "IDC": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0)},
-    "CTSM": {
+    "fidc": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
+    "idc": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0)},
+    "ctsm": {
         "beta": (0.5, 0.5),
         "gamma": (1.5, 1.5),
         "k1": (25.0, 25.0),
         "k2": (20.0, 20.0),
         "r": 0.2,
     },
-    "CFPD+": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
+    "cfpd": {"Kp": (50.0, 40.0), "Kd": (25.0, 20.0), "a1": 0.5},
 }
-
-_CLASSES = {"FIDC": FIDC, "IDC": IDC, "CTSM": CTSM, "CFPD+": CFPDPlus}
 
 
 def paper_controllers(robot=None) -> dict:
@@ -45,52 +43,53 @@ def paper_controllers(robot=None) -> dict:
 
     Args:
         robot: The controllers' nominal model; the bundled ``paper_2dof``
-            if omitted. Each controller gets the same robot object.
+            if omitted. The four controllers share this one robot.
 
     Returns:
-        ``{"FIDC": FIDC, "IDC": IDC, "CTSM": CTSM, "CFPD+": CFPDPlus}``.
+        ``{"FIDC": FIDC, "IDC": IDC, "CTSM": CTSM, "CFPD+": CFPDPlus}``,
+        keyed by the controllers' labels.
     """
     robot = load_robot("paper_2dof") if robot is None else robot
-    return {name: cls(robot, **GAINS[name]) for name, cls in _CLASSES.items()}
+    controllers = {}
+    for name, gains in GAINS.items():
+        cls = controller_class(name)
+        controllers[cls.label] = cls(robot, **gains)
+    return controllers
 
 
-def paper_rollouts(plant=None, *, dt=DT, t_final=T_FINAL) -> dict:
+def paper_rollouts(plant=None, *, dt=DT, t_final=T_FINAL, controllers=None):
     """Run the four controllers of Section 5.
 
     Args:
         plant: The simulated arm; the bundled ``paper_2dof`` if omitted.
-            Each controller uses its own copy of the bundled arm as its
-            nominal model.
         dt: Sampling period [s].
         t_final: Duration [s].
+        controllers: The controllers by label; :func:`paper_controllers`
+            on their own bundled arm if omitted.
 
     Returns:
-        Rollouts keyed by controller name, in the paper's order.
+        Rollouts keyed by controller label, in the paper's order.
     """
     plant = load_robot("paper_2dof") if plant is None else plant
+    controllers = paper_controllers() if controllers is None else controllers
     trajectory = PaperTrajectory()
     return {
         name: simulate(plant, ctrl, trajectory, Q0, t_final=t_final, dt=dt)
-        for name, ctrl in paper_controllers().items()
+        for name, ctrl in controllers.items()
     }
 
 
-def metrics_document(rollouts: dict) -> dict:
-    """Return the ``metrics.json`` document of a set of rollouts.
-
-    Args:
-        rollouts: Rollouts keyed by controller name.
-
-    Returns:
-        ``{"controllers": {name: {"joints": [...]}}}`` with the per-joint
-        figures of :func:`finite_time_ctrl.metrics.joint_metrics`.
-    """
-    return {
-        "controllers": {
-            name: {"joints": metrics.joint_metrics(ro)}
-            for name, ro in rollouts.items()
-        }
-    }
+__all__ = [
+    "DT",
+    "GAINS",
+    "Q0",
+    "T_FINAL",
+    "format_table",
+    "metrics_document",
+    "paper_controllers",
+    "paper_rollouts",
+    "run_paper",
+]
 
 
 def format_table(document: dict) -> str:
@@ -121,26 +120,28 @@ def format_table(document: dict) -> str:
     return "\n".join(lines)
 
 
-def run_paper(out, *, figures=True, echo=print) -> dict:
+def run_paper(out, *, figures=True, echo=print, fmt="png", dpi=110):
     """Reproduce Section 5 and write its outputs to ``out``.
 
     Writes ``metrics.json``, one ``<name>.npz`` rollout per controller
-    (``CFPD+`` is written ``CFPD+.npz``) and, with ``figures``, the PNGs of
-    Figs 1–10.
+    (``CFPD+`` is written ``CFPD+.npz``) and, with ``figures``, Figs 1–10.
 
     Args:
         out: Output directory, created if missing.
         figures: Whether to draw the figures (needs matplotlib).
         echo: Called with the table and the paths written; ``None`` for
             silence.
+        fmt: Figure format: ``"png"``, ``"pdf"`` or ``"svg"``.
+        dpi: Resolution of raster figures [dots per inch].
 
     Returns:
-        The rollouts keyed by controller name.
+        The rollouts keyed by controller label.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rollouts = paper_rollouts()
-    document = metrics_document(rollouts)
+    controllers = paper_controllers()
+    rollouts = paper_rollouts(controllers=controllers)
+    document = metrics_document(rollouts, controllers)
     (out / "metrics.json").write_text(json.dumps(document, indent=2) + "\n")
     for name, ro in rollouts.items():
         ro.save(out / f"{name}.npz")
@@ -148,7 +149,7 @@ def run_paper(out, *, figures=True, echo=print) -> dict:
     if figures:
         from .figures import paper_figures
 
-        written += paper_figures(rollouts, out)
+        written += paper_figures(rollouts, out, fmt=fmt, dpi=dpi)
     if echo is not None:
         echo(format_table(document))
         echo(f"wrote {len(written)} files to {out}/")

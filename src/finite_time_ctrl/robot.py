@@ -7,29 +7,41 @@ Pinocchio computes :math:`M` (CRBA), :math:`C` (``computeCoriolisMatrix``),
 ``rnea(q, v, a) = M a + C v + g``. It applies no joint damping itself: the
 URDF's ``<dynamics damping>`` is read into ``model.damping`` and the term
 :math:`D \dot q` is added here, in both directions of the dynamics.
+
+The two directions of the dynamics take one state or a batch of N states
+(one row each). A batch runs through Pinocchio's ``rneaInParallel`` and
+``abaInParallel`` on a ``ModelPool``, with the thread count that
+:func:`~finite_time_ctrl.simulate_batch` sets (one by default); one state
+through the plain ``rnea`` and ``aba``, which cost less for a single call.
+Both give the same numbers, bit for bit, on pin 4.1.
 """
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from . import _fast
+from ._threads import batch_threads
 from .exceptions import ShapeError
 from .validation import refuse_floating_base
 
-_MIMIC = "JointModelMimic"
+#: Pinocchio's short name of a mimic joint (``JointModel.shortname()``).
+MIMIC_JOINT = "JointModelMimic"
+
+# The world-frame ABA: the one abaInParallel runs, so that one state and a
+# batch give the same bits (pin.aba's default, the local frame, differs
+# from it by round-off).
+_WORLD = pin.Convention.WORLD
 
 
 class Robot:
     """A fixed-base robot model with the dynamics terms of Eq. (1).
 
     A ``Robot`` owns one ``pin.Model`` and one ``pin.Data``; it is not
-    thread-safe. Build one per controller and one for the plant when the two
-    must differ (model mismatch).
+    thread-safe. Controllers and plants may share one ``Robot``; build a
+    second one for the plant to study model mismatch.
 
     Attributes:
         model: The Pinocchio model.
@@ -37,6 +49,10 @@ class Robot:
         name: A human-readable name.
         urdf_path: The URDF the model came from, or ``None``.
         package_dirs: Directories searched for ``package://`` meshes.
+        has_mimic: Whether the model has mimic joints (``aba`` refuses
+            them; the forward dynamics then solves CRBA instead).
+        is_euclidean: Whether nq == nv (revolute and prismatic joints
+            only), so that configurations move by plain addition.
     """
 
     def __init__(
@@ -47,6 +63,7 @@ class Robot:
         urdf_path: str | Path | None = None,
         package_dirs=(),
         damping=None,
+        recipe=None,
     ):
         """Wrap ``model``.
 
@@ -59,6 +76,11 @@ class Robot:
             damping: Viscous damping per velocity, shape (nv,)
                 [N m s/rad]; defaults to the URDF's ``<dynamics damping>``
                 as parsed by Pinocchio into ``model.damping``.
+            recipe: A picklable callable that builds this robot again
+                (what :func:`~finite_time_ctrl.load_robot` was called
+                with). A robot with mimic joints pickles through it:
+                Pinocchio 4.1 serialises such a model into one whose RNEA
+                crashes the interpreter.
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
@@ -71,13 +93,14 @@ class Robot:
         self.name = name or model.name or "robot"
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.package_dirs = tuple(str(p) for p in package_dirs)
+        self.recipe = recipe
+        self.has_mimic = any(
+            j.shortname() == MIMIC_JOINT for j in model.joints
+        )
+        self.is_euclidean = model.nq == model.nv
+        self._pools: dict[int, pin.ModelPool] = {}
         if damping is None:
             damping = np.array(model.damping, dtype=float)
-        self.has_mimic = any(j.shortname() == _MIMIC for j in model.joints)
-        # Revolute and prismatic joints only: q lives in R^nq and the Lie
-        # group operations reduce to + and -, which are much cheaper.
-        self.is_euclidean = model.nq == model.nv
-        self._crba_upper_only = self._detect_upper_only_crba()
         self.damping = damping
 
     @property
@@ -87,28 +110,19 @@ class Robot:
 
     @damping.setter
     def damping(self, value):
-        # Assigning re-selects the forward-dynamics kernel (with or without
-        # the D v term); change it by assignment, not in place.
-        self._damping = self._vector(value, self.nv, "damping")
-        self._has_damping = bool(np.any(self._damping != 0.0))
-        self._fd = self._forward_function()
+        damping = self._vector(value, self.nv, "damping").copy()
+        damping.flags.writeable = False  # change it by assignment
+        self._damping = damping
+        self._has_damping = bool(np.any(damping != 0.0))
 
     def __getstate__(self):
-        """Pickle without the bound forward-dynamics kernel (a closure).
-
-        Pinocchio 4.1 serialises a model with mimic joints into one whose
-        RNEA crashes the interpreter (pickle, ``saveToString`` and
-        ``saveToXML`` alike). Such a robot is pickled as the recipe
-        :func:`~finite_time_ctrl.load_robot` kept (the URDF and the load
-        options) and rebuilt from it.
+        """Pickle without the ModelPools (rebuilt when needed).
 
         Raises:
-            TypeError: If the model has mimic joints and was not loaded
-                from a URDF by ``load_robot``.
+            TypeError: If the model has mimic joints and no ``recipe``.
         """
         if self.has_mimic:
-            recipe = getattr(self, "_recipe", None)
-            if recipe is None:
+            if self.recipe is None:
                 raise TypeError(
                     f"cannot pickle {self!r}: it has mimic joints and was "
                     "built from a pin.Model, and Pinocchio's serialisation "
@@ -117,25 +131,22 @@ class Robot:
                     "be pickled, or build it in each worker process"
                 )
             return {
-                "_recipe": recipe,
+                "recipe": self.recipe,
                 "name": self.name,
                 "damping": self.damping,
             }
         state = self.__dict__.copy()
-        state.pop("_fd", None)
+        state["_pools"] = {}
         return state
 
     def __setstate__(self, state):
-        """Restore a pickled robot and rebind its kernel."""
-        if "_recipe" in state and "model" not in state:
-            from .loading import load_robot
-
-            self.__dict__.update(load_robot(**state["_recipe"]).__dict__)
+        """Restore a pickled robot, from its recipe for mimic models."""
+        if "model" not in state:
+            self.__dict__.update(state["recipe"]().__dict__)
             self.name = state["name"]
             self.damping = state["damping"]
             return
         self.__dict__.update(state)
-        self._fd = self._forward_function()
 
     # ------------------------------------------------------------------
     # Sizes and limits
@@ -154,9 +165,8 @@ class Robot:
         """Names of the joints that carry a velocity, in model order."""
         names = []
         for i in range(1, self.model.njoints):
-            if self.model.joints[i].nv > 0 and (
-                self.model.joints[i].shortname() != _MIMIC
-            ):
+            joint = self.model.joints[i]
+            if joint.nv > 0 and joint.shortname() != MIMIC_JOINT:
                 names.append(self.model.names[i])
         return names
 
@@ -195,36 +205,17 @@ class Robot:
         return pin.neutral(self.model)
 
     # ------------------------------------------------------------------
-    # Dynamics terms of Eq. (1)
+    # Dynamics terms of Eq. (1), one state
     def mass_matrix(self, q) -> np.ndarray:
         """Return the joint-space inertia matrix M(q), shape (nv, nv).
 
-        CRBA of Pinocchio < 3 filled only the upper triangle (pinocchio
-        issues #1298, #2027); when the robot is built, one CRBA call tells
-        whether this Pinocchio does, and only then is the lower triangle
-        completed. Pinocchio's Python bindings return fresh arrays, never
-        views of ``data``, so no result here needs a copy.
+        Pinocchio's Python bindings return fresh arrays, never views of
+        ``data``, so no result here needs a copy.
 
         Args:
             q: Configuration, shape (nq,).
         """
-        return self._crba(self._q(q))
-
-    def _crba(self, q):
-        M = pin.crba(self.model, self.data, q)
-        if self._crba_upper_only:
-            M = np.triu(M) + np.triu(M, 1).T
-        return M
-
-    def _detect_upper_only_crba(self) -> bool:
-        """Whether CRBA leaves the strict lower triangle empty."""
-        if self.nv < 2:
-            return False
-        q = pin.neutral(self.model)
-        M = pin.crba(self.model, self.data, q)
-        lower = M[np.tril_indices(self.nv, -1)]
-        upper = M[np.triu_indices(self.nv, 1)]
-        return not lower.any() and bool(upper.any())
+        return pin.crba(self.model, self.data, self._q(q))
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         r"""Return C(q, v) with :math:`\dot M = C + C^T`, shape (nv, nv).
@@ -256,88 +247,111 @@ class Robot:
         h = pin.nonLinearEffects(self.model, self.data, self._q(q), v)
         return h + self.damping * v
 
+    # ------------------------------------------------------------------
+    # The two directions of Eq. (1), one state or a batch
     def inverse_dynamics(self, q, v, a) -> np.ndarray:
-        """Return the torque of Eq. (1) for an acceleration, shape (nv,).
+        """Return the torque of Eq. (1) for an acceleration [N m].
 
-        One RNEA call plus the damping term: ``rnea(q, v, a) + D v``.
+        One RNEA call per state plus the damping term: ``rnea(q, v, a) +
+        D v``.
 
         Args:
-            q: Configuration, shape (nq,).
-            v: Velocity, shape (nv,) [rad/s].
-            a: Acceleration, shape (nv,) [rad/s^2].
+            q: Configuration, shape (nq,) or a batch (N, nq).
+            v: Velocity, shape (nv,) or (N, nv) [rad/s].
+            a: Acceleration, shape (nv,) or (N, nv) [rad/s^2].
+
+        Returns:
+            The torque, shape (nv,) or (N, nv).
+
+        Raises:
+            ShapeError: If the shapes do not match the robot or each other.
         """
-        v = self._v(v, "v")
-        tau = pin.rnea(self.model, self.data, self._q(q), v, self._v(a, "a"))
-        if self._has_damping:
-            tau = tau + self.damping * v
-        return tau
+        return self._batch_call(self._inverse_dynamics, q, v, a, "a")
 
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
-        """Return the acceleration of Eq. (1) under a torque, shape (nv,).
+        """Return the acceleration of Eq. (1) under a torque [rad/s^2].
 
         ABA where Pinocchio allows it; for models with mimic joints, which
         ``aba`` refuses, a solve of CRBA against ``tau - h``: in closed form
         for nv <= 2, else after a Cholesky test of positive definiteness.
 
         Args:
-            q: Configuration, shape (nq,).
-            v: Velocity, shape (nv,) [rad/s].
-            tau: Joint torque, shape (nv,) [N m].
+            q: Configuration, shape (nq,) or a batch (N, nq).
+            v: Velocity, shape (nv,) or (N, nv) [rad/s].
+            tau: Joint torque, shape (nv,) or (N, nv) [N m].
+
+        Returns:
+            The acceleration, shape (nv,) or (N, nv).
+
+        Raises:
+            ShapeError: If the shapes do not match the robot or each other.
+            numpy.linalg.LinAlgError: If the mass matrix of a mimic model
+                is not positive definite at a state.
         """
-        return self._forward(self._q(q), self._v(v, "v"), self._v(tau, "tau"))
+        out = self._batch_call(self._forward_dynamics, q, v, tau, "tau")
+        bad = np.isnan(out).any(axis=-1)
+        if np.any(bad):
+            raise np.linalg.LinAlgError(
+                f"the mass matrix of {self.name!r} is not positive definite "
+                f"at the given configuration"
+            )
+        return out
 
-    def _forward(self, q, v, tau):
-        """Forward dynamics without input checks (the integrator's path)."""
-        return self._fd(q, v, tau)
+    def _batch_call(self, f, q, v, x, x_name):
+        q = np.asarray(q, dtype=float)
+        single = q.ndim == 1
+        Q = self._rows(q, self.nq, "q", "nq")
+        n = Q.shape[0]
+        V = self._rows(v, self.nv, "v", "nv", n)
+        X = self._rows(x, self.nv, x_name, "nv", n)
+        out = f(Q, V, X)
+        return out[0] if single else out
 
-    def _forward_function(self):
-        """Return the cheapest unchecked ``fd(q, v, tau) -> a`` for the model.
-
-        A bare ``pin.aba`` (world convention) bound to the model and data
-        when there is no damping and no mimic joint, so that the integrator
-        pays for the Pinocchio call and nothing else; ``tau - D v`` first
-        with damping; for mimic models (``aba`` refuses them), CRBA and the
-        nonlinear effects followed by :func:`_solve_spd`. Assigning
-        ``damping`` rebuilds it.
-        """
-        model, data = self.model, self.data
-        aba, nle = pin.aba, pin.nonLinearEffects
-        # CRBA completed to a full matrix where this Pinocchio fills only
-        # the upper triangle (the Cholesky factorisation reads the lower).
-        if self._crba_upper_only:
-            crba = lambda model, data, q: self._crba(q)  # noqa: E731
+    def _inverse_dynamics(self, Q, V, A):
+        """``rnea + D v`` on (N, ·) float arrays, unchecked; (N, nv)."""
+        if Q.shape[0] == 1:
+            tau = pin.rnea(self.model, self.data, Q[0], V[0], A[0])[None]
         else:
-            crba = pin.crba
-        D = self._damping
-        # The world-frame ABA: the one pin.abaInParallel runs, so that a
-        # batched rollout repeats a single one bit for bit. (pin.aba's
-        # default, the local frame, differs from it by round-off.)
-        world = pin.Convention.WORLD
-        if not self.has_mimic:
-            if not self._has_damping:
-                return functools.partial(aba, model, data, convention=world)
-
-            def fd_damped(q, v, tau):
-                return aba(model, data, q, v, tau - D * v, world)
-
-            return fd_damped
-        kernels = _fast.kernels
-        if kernels is not None and self.nv == 2:
-            return _mimic_2dof_compiled(kernels, model, data, crba, D)
+            tau = np.empty(V.shape)
+            n_threads, pool = self._pool()
+            pin.rneaInParallel(n_threads, pool, Q.T, V.T, A.T, tau.T)
         if self._has_damping:
+            tau += self._damping * V
+        return tau
 
-            def fd_mimic_damped(q, v, tau):
-                M = crba(model, data, q)
-                h = nle(model, data, q, v)
-                return _solve_spd(M, tau - D * v - h)
+    def _forward_dynamics(self, Q, V, TAU):
+        """Forward dynamics on (N, ·) float arrays, unchecked; (N, nv).
 
-            return fd_mimic_damped
+        A row is NaN where a mimic model's mass matrix is not positive
+        definite: the loop reports it for that member alone.
+        """
+        if self._has_damping:
+            TAU = TAU - self._damping * V
+        model, data = self.model, self.data
+        if self.has_mimic:
+            crba, nle = pin.crba, pin.nonLinearEffects
+            A = np.empty(V.shape)
+            for i in range(Q.shape[0]):
+                M = crba(model, data, Q[i])
+                try:
+                    A[i] = _solve_spd(M, TAU[i] - nle(model, data, Q[i], V[i]))
+                except np.linalg.LinAlgError:
+                    A[i] = np.nan
+            return A
+        if Q.shape[0] == 1:
+            return pin.aba(model, data, Q[0], V[0], TAU[0], _WORLD)[None]
+        A = np.empty(V.shape)
+        n_threads, pool = self._pool()
+        pin.abaInParallel(n_threads, pool, Q.T, V.T, TAU.T, A.T)
+        return A
 
-        def fd_mimic(q, v, tau):
-            M = crba(model, data, q)
-            return _solve_spd(M, tau - nle(model, data, q, v))
-
-        return fd_mimic
+    def _pool(self):
+        """Return the thread count and a ModelPool with that many datas."""
+        n = batch_threads()
+        pool = self._pools.get(n)
+        if pool is None:
+            pool = self._pools[n] = pin.ModelPool(self.model, n)
+        return n, pool
 
     def damping_rate(self, q=None) -> float:
         r"""Return the fastest relaxation rate of the damping [1/s].
@@ -363,23 +377,50 @@ class Robot:
     # ------------------------------------------------------------------
     # Configuration space
     def difference(self, q0, q1) -> np.ndarray:
-        """Return the tangent vector from ``q0`` to ``q1``, shape (nv,).
+        """Return the tangent vector from ``q0`` to ``q1``.
 
         Plain subtraction for revolute and prismatic joints, Pinocchio's
         Lie-group ``difference`` otherwise (continuous joints store
         cos/sin, so nq != nv).
+
+        Args:
+            q0: Configuration, shape (nq,) or (N, nq).
+            q1: Configuration, shape (nq,) or (N, nq).
+
+        Returns:
+            Shape (nv,) or (N, nv).
         """
+        q0 = np.asarray(q0, dtype=float)
+        q1 = np.asarray(q1, dtype=float)
         if self.is_euclidean:
-            return np.asarray(q1, dtype=float) - q0
-        return pin.difference(self.model, self._q(q0), self._q(q1))
+            return q1 - q0
+        if q0.ndim == q1.ndim == 1:
+            return pin.difference(self.model, self._q(q0), self._q(q1))
+        q0, q1 = np.broadcast_arrays(np.atleast_2d(q0), np.atleast_2d(q1))
+        return np.array(
+            [pin.difference(self.model, a, b) for a, b in zip(q0, q1)]
+        ).reshape(q0.shape[0], self.nv)
 
     def integrate(self, q, dv) -> np.ndarray:
-        """Return ``q`` moved along the tangent vector ``dv``, shape (nq,)."""
+        """Return ``q`` moved along the tangent vector ``dv``.
+
+        Args:
+            q: Configuration, shape (nq,) or (N, nq).
+            dv: Tangent vector, shape (nv,) or (N, nv).
+
+        Returns:
+            Shape (nq,) or (N, nq).
+        """
         if self.is_euclidean:
             return q + dv
-        return pin.integrate(
-            self.model, np.asarray(q, dtype=float), np.asarray(dv, dtype=float)
-        )
+        q = np.asarray(q, dtype=float)
+        dv = np.asarray(dv, dtype=float)
+        if q.ndim == dv.ndim == 1:
+            return pin.integrate(self.model, q, dv)
+        q, dv = np.atleast_2d(q), np.atleast_2d(dv)
+        return np.array(
+            [pin.integrate(self.model, a, b) for a, b in zip(q, dv)]
+        ).reshape(max(q.shape[0], dv.shape[0]), self.nq)
 
     # ------------------------------------------------------------------
     def _q(self, q) -> np.ndarray:
@@ -398,38 +439,26 @@ class Robot:
             )
         return x
 
+    @staticmethod
+    def _rows(x, n, name, size_name, n_rows=None) -> np.ndarray:
+        """Return ``x`` as float rows (N, n): one state or a batch."""
+        x = np.asarray(x, dtype=float)
+        rows = x[None] if x.ndim == 1 else x
+        want = "N" if n_rows is None else str(n_rows)
+        if (
+            rows.ndim != 2
+            or rows.shape[1] != n
+            or (n_rows is not None and rows.shape[0] != n_rows)
+        ):
+            raise ShapeError(
+                f"{name} has shape {x.shape} but the robot has "
+                f"{size_name}={n}; expected shape ({n},) or ({want}, {n})"
+            )
+        return rows
+
     def __repr__(self) -> str:
         """Show the name and sizes."""
         return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"
-
-
-def _mimic_2dof_compiled(kernels, model, data, crba, D):
-    """Return the forward dynamics of a 2-DOF mimic model, solved in C.
-
-    ``_kernels.solve_spd2`` forms ``tau - D v - h`` (or ``tau - h``) and
-    solves with the closed form of :func:`_solve_spd`, the same operations
-    in the same order: the same bits, in one call instead of five.
-    """
-    nle, solve, empty = pin.nonLinearEffects, kernels.solve_spd2, np.empty
-    damping = D if bool(np.any(D != 0.0)) else None
-
-    def fd_mimic_2dof(q, v, tau):
-        M = crba(model, data, q)
-        h = nle(model, data, q, v)
-        a = empty(2)
-        try:
-            ok = solve(M, tau, h, damping, v, a)
-        except _fast.KERNEL_INPUT_ERRORS:  # e.g. a strided view of tau
-            b = tau - h if damping is None else tau - damping * v - h
-            return _solve_spd(M, b)
-        if ok:
-            return a
-        raise np.linalg.LinAlgError("Matrix is not positive definite")
-
-    # What simulate's compiled RK4 step (_kernels.rk4_step_mimic2) needs to
-    # do these operations itself, without a Python call per stage.
-    fd_mimic_2dof.mimic2_parts = (crba, nle, model, data, damping)
-    return fd_mimic_2dof
 
 
 def _solve_spd(M, b):

@@ -16,10 +16,11 @@ DIVERGENCE_REMEDY = (
     "inertias"
 )
 
-#: Status codes of a :class:`Rollout`, with messages that suggest a remedy.
+#: Status codes of a :class:`Rollout`, as ``scipy.integrate.solve_ivp``'s:
+#: 0 reached ``t_final``, -1 failed (``message`` says how, with a remedy).
 STATUS_MESSAGES = {
     0: "the rollout reached t_final",
-    1: f"the plant diverged (a non-finite state); {DIVERGENCE_REMEDY}",
+    -1: "the rollout failed before t_final",
 }
 
 _ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
@@ -48,8 +49,11 @@ class Rollout:
             ``q0``, ``v0``, the controller's class and repr, the plant's and
             trajectory's names, and the joint names.
         success: Whether the rollout reached ``t_final``.
-        status: A key of :data:`STATUS_MESSAGES`.
-        message: What happened, with a remedy on failure.
+        status: 0 if it reached ``t_final``, -1 if it failed (a key of
+            :data:`STATUS_MESSAGES`).
+        message: What happened: for a failure, its cause (the plant
+            diverged, naming the joint; or its mass matrix stopped being
+            positive definite), the time, and a remedy.
         saturated: With ``simulate(..., saturate=True)``, whether the
             controller's torque was clipped to the effort limit, shape
             (N, nv), bool; ``None`` when saturation was off.
@@ -79,6 +83,12 @@ class Rollout:
     def controller_name(self) -> str:
         """The controller's class name, e.g. ``"FIDC"``."""
         return str(self.settings.get("controller", ""))
+
+    def fail(self, message: str) -> None:
+        """Mark the rollout failed (status -1) with ``message``."""
+        self.success = False
+        self.status = -1
+        self.message = message
 
     def __len__(self) -> int:
         """Return the number of samples N."""

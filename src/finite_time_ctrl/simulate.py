@@ -1,23 +1,34 @@
-"""Sampled-data closed-loop simulation: ZOH torque, fixed-step RK4 plant."""
+r"""Sampled-data closed-loop simulation: ``simulate`` and ``simulate_batch``.
+
+Both run the one loop of :mod:`finite_time_ctrl._loop`: ``simulate`` is
+the batch of one. The controller runs at :math:`t_k = k\,dt` and its torque
+is held (zero-order hold) over :math:`[t_k, t_{k+1})`, as with the sampling
+period T of Section 5 of [SuZheng2011]_; the plant steps over the period.
+"""
 
 from __future__ import annotations
 
 import math
+import numbers
+import os
+from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 
-from . import _fast
+from ._loop import run_loop
+from ._members import batch_law
+from ._threads import using_threads
 from .controllers.base import Controller
 from .exceptions import SettingError, ShapeError, SimulationError
 from .limits import check_reference
+from .plants import PinocchioPlant, Plant
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
 from .trajectories.base import Trajectory
 
 
 def simulate(
-    plant: Robot,
+    plant,
     controller: Controller,
     trajectory: Trajectory,
     q0,
@@ -25,30 +36,33 @@ def simulate(
     *,
     t_final: float,
     dt: float,
-    substeps: int = 1,
+    substeps: int | None = None,
+    integrator=None,
     throw: bool = True,
     saturate: bool = False,
     check_limits: str | None = None,
 ) -> Rollout:
-    r"""Simulate a sampled-data tracking loop.
-
-    The controller is evaluated at :math:`t_k = k\,dt` on the plant's state
-    and its torque is held (zero-order hold) over :math:`[t_k, t_{k+1})`,
-    as with the sampling period T of Section 5 of [SuZheng2011]_. The plant,
-    Eq. (1), is integrated by ``substeps`` classical fourth-order
-    Runge–Kutta steps of ``dt / substeps`` per interval; configurations move
-    on the joints' Lie groups (Pinocchio's ``integrate``) where nq != nv.
+    """Simulate one sampled-data tracking loop.
 
     Args:
-        plant: The simulated robot (may differ from ``controller.robot``).
+        plant: The simulated system: a :class:`~finite_time_ctrl.Robot`
+            (simulated by a :class:`~finite_time_ctrl.plants.PinocchioPlant`
+            with ``substeps`` and ``integrator``) or any
+            :class:`~finite_time_ctrl.plants.Plant`. It may differ from
+            ``controller.robot`` (model mismatch).
         controller: The control law.
         trajectory: The reference.
         q0: Initial configuration, shape (nq,).
         v0: Initial velocity, shape (nv,); zero if omitted.
         t_final: Duration [s], a positive multiple of ``dt``.
         dt: Control period [s], > 0.
-        substeps: RK4 steps per control period, an integer >= 1.
-        throw: If True, a diverging plant raises :class:`SimulationError`
+        substeps: For a Robot plant: integrator steps per period, an
+            integer >= 1, or None (enough for the plant's damping, see
+            :class:`~finite_time_ctrl.plants.PinocchioPlant`).
+        integrator: For a Robot plant: ``"rk4"`` (default),
+            ``"midpoint"``, ``"euler"`` or an
+            :class:`~finite_time_ctrl.integrators.Integrator`.
+        throw: If True, a failed rollout raises :class:`SimulationError`
             (its ``rollout`` attribute holds the samples computed so far);
             if False the partial rollout is returned with ``success=False``.
         saturate: If True the controller's torque is clipped to the plant's
@@ -66,416 +80,411 @@ def simulate(
     Raises:
         ShapeError: If ``q0``, ``v0``, the trajectory or the controller's
             robot do not match the plant's sizes.
-        SettingError: If ``dt``, ``t_final`` or ``substeps`` are invalid.
-        SimulationError: If the plant diverges and ``throw`` is True.
+        SettingError: If ``dt``, ``t_final`` or ``substeps`` are invalid,
+            or ``q0``, ``v0`` are not finite.
+        SimulationError: If the rollout fails and ``throw`` is True.
         TrajectoryError: If ``check_limits="error"`` and the reference
             leaves the limits.
     """
-    n_steps = _check_inputs(
-        plant, controller, trajectory, t_final, dt, substeps
-    )
-    q = plant._vector(q0, plant.nq, "q0", "nq").copy()
-    v = (
-        np.zeros(plant.nv)
-        if v0 is None
-        else plant._vector(v0, plant.nv, "v0", "nv").copy()
-    )
-    t = np.arange(n_steps + 1) * dt
-    ref = trajectory.sample(t)
-    if check_limits is not None:
-        check_reference(plant, ref, t, on_violation=check_limits)
-    limit = _saturation_limit(plant) if saturate else None
-    SAT = np.zeros((n_steps + 1, plant.nv), dtype=bool) if saturate else None
-    Q = np.empty((n_steps + 1, plant.nq))
-    V = np.empty((n_steps + 1, plant.nv))
-    TAU = np.empty((n_steps + 1, plant.nv))
-    torque = controller.compute_torque
-    # The plant's cheapest forward dynamics (a bare ABA where it can be).
-    fd = plant._fd
-    step = (
-        _euclidean_step(plant.nv, fd) if plant.is_euclidean else _rk4_lie_group
-    )
-    # A diverging plant is detected below and reported by joint and time;
-    # NumPy's overflow warnings on the way there would only repeat it.
-    loop = (
-        _compiled_loop
-        if _fast.kernels is not None and plant.is_euclidean and limit is None
-        else _loop
-    )
-    with np.errstate(over="ignore", invalid="ignore"):
-        n_done, failure = loop(
-            plant,
-            torque,
-            step,
-            fd,
-            q,
-            v,
-            ref,
-            Q,
-            V,
-            TAU,
-            n_steps,
-            substeps,
-            dt,
-            limit,
-            SAT,
+    q0 = np.asarray(q0, dtype=float)
+    if q0.ndim != 1:
+        raise ShapeError(
+            f"q0 has shape {q0.shape}; simulate takes one initial state "
+            f"(nq,), simulate_batch a batch (N, nq)"
         )
-    rollout = _make_rollout(
+    rollouts = _simulate(
         plant,
         controller,
         trajectory,
-        t,
-        ref,
-        Q,
-        V,
-        TAU,
-        n_done,
-        settings={
-            "dt": float(dt),
-            "substeps": int(substeps),
-            "t_final": float(n_steps * dt),
-            "q0": np.asarray(q0, dtype=float).tolist(),
-            "v0": None if v0 is None else np.asarray(v0, float).tolist(),
-            "saturate": bool(saturate),
-        },
+        q0[None],
+        None if v0 is None else np.asarray(v0, dtype=float)[None],
+        t_final=t_final,
+        dt=dt,
+        substeps=substeps,
+        integrator=integrator,
+        saturate=saturate,
+        check_limits=check_limits,
+        n_threads=1,
+        single=True,
     )
-    if SAT is not None:
-        rollout.saturated = SAT[:n_done]
-    if failure is not None:
-        rollout.success = False
-        rollout.status = 1
-        rollout.message = f"{failure}; {DIVERGENCE_REMEDY}"
-        if throw:
-            raise SimulationError(rollout.message, rollout)
+    rollout = rollouts[0]
+    if not rollout.success and throw:
+        raise SimulationError(rollout.message, rollout)
     return rollout
 
 
-def _loop(
+def simulate_batch(
     plant,
-    torque,
-    step,
-    fd,
-    q,
-    v,
-    ref,
-    Q,
-    V,
-    TAU,
-    n_steps,
-    substeps,
-    dt,
-    limit=None,
-    SAT=None,
-):
-    """Run the sampled-data loop; return (samples done, failure or None).
+    controller,
+    trajectory,
+    q0,
+    v0=None,
+    *,
+    t_final: float,
+    dt: float,
+    substeps: int | None = None,
+    integrator=None,
+    throw: bool = True,
+    saturate: bool = False,
+    check_limits: str | None = None,
+    n_threads: int = 1,
+) -> list[Rollout]:
+    r"""Simulate N sampled-data tracking loops of one plant in lockstep.
 
-    ``limit``: None, or the per-joint bound (nv,) the held torque is clipped
-    to, ``[-limit, limit]``, right after the law; ``SAT[k]`` then records
-    which joints were clipped at sample k.
+    Member ``i`` is the rollout ``simulate(plant, controller[i],
+    trajectory[i], q0[i], v0[i], ...)``, computed for all members at once:
+    one call of the law and one plant step advance every member. Members
+    may differ in initial state, gains and reference; they share the plant
+    and ``dt``. Controllers of one class on one robot are stacked into one
+    law (:meth:`~finite_time_ctrl.Controller.stack`); others run group by
+    group. Batching pays where Pinocchio's work per call is large against
+    Python's overhead: on a 7-DOF arm a batch of 256 runs about 2x the
+    robot-steps per second of one rollout after another; on the paper's
+    2-DOF arm with its mimic rotor, whose forward dynamics is solved member
+    by member, it gains little.
+
+    Args:
+        plant: A :class:`~finite_time_ctrl.Robot` or a
+            :class:`~finite_time_ctrl.plants.Plant`, as in
+            :func:`~finite_time_ctrl.simulate`.
+        controller: One controller for every member, or a sequence of N.
+        trajectory: One reference for every member, or a sequence of N.
+        q0: Initial configurations, shape (N, nq), N >= 1.
+        v0: Initial velocities, shape (N, nv); zero if omitted.
+        t_final: Duration [s], a positive multiple of ``dt``.
+        dt: Control period [s], > 0.
+        substeps: As in :func:`~finite_time_ctrl.simulate`.
+        integrator: As in :func:`~finite_time_ctrl.simulate`.
+        throw: If True and a member fails, raise :class:`SimulationError`
+            once the batch is done; its ``rollout`` attribute is the list
+            of all N rollouts. If False, return them, the failed ones with
+            ``success=False``. A failed member stops; the others run on.
+        saturate: As in :func:`~finite_time_ctrl.simulate`, per member.
+        check_limits: As in :func:`~finite_time_ctrl.simulate`, applied to
+            every distinct reference.
+        n_threads: OpenMP threads of Pinocchio's batched calls, at most
+            the members and the usable cores. One by default: measured on
+            a 2-core machine, a batch of 256 Panda rollouts on 2 threads
+            fell from 171 000 to 22 000 robot-steps/s whenever the machine
+            was busy, while one thread held; to use several cores, run
+            several one-thread batches in processes.
+
+    Returns:
+        N :class:`Rollout` objects, in member order.
+
+    Raises:
+        ShapeError: If ``q0`` is not (N, nq) with N >= 1, ``v0`` not (N, nv),
+            a sequence of controllers or trajectories does not have length
+            N, or a size does not match the plant.
+        TypeError: If an argument is not a Plant, Controller or Trajectory.
+        SettingError: If ``dt``, ``t_final``, ``substeps`` or ``n_threads``
+            are invalid.
+        SimulationError: If a member fails and ``throw`` is True.
+        TrajectoryError: If ``check_limits="error"`` and a reference leaves
+            the limits.
     """
-    h = dt / substeps
-    ref_q, ref_v, ref_a = ref
-    # np.clip(tau, -limit, limit) costs 1.9 us on a 7-vector (it negates the
-    # limit on every call); min(max(.)) with the bound made once, 0.6 us.
-    lower = None if limit is None else -limit
-    for k in range(n_steps + 1):
-        tau = torque(q, v, ref_q[k], ref_v[k], ref_a[k])
-        if limit is not None:
-            SAT[k] = np.abs(tau) > limit
-            tau = np.minimum(np.maximum(tau, lower), limit)
-        Q[k] = q
-        V[k] = v
-        TAU[k] = tau
-        if k == n_steps:
-            break
-        try:
-            for _ in range(substeps):
-                q, v = step(plant, fd, q, v, tau, h)
-        except np.linalg.LinAlgError:
-            return k + 1, (
-                f"the plant's mass matrix stopped being positive definite "
-                f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
-            )
-        # A non-finite q can only come from a non-finite velocity or
-        # acceleration, which reaches v in the same RK4 step: v alone is
-        # checked (and v @ v also overflows once |v| > 1e154).
-        if not math.isfinite(v @ v):
-            return k + 1, _divergence_message(plant, q, v, (k + 1) * dt)
-    return n_steps + 1, None
-
-
-def _compiled_loop(
-    plant,
-    torque,
-    step,
-    fd,
-    q,
-    v,
-    ref,
-    Q,
-    V,
-    TAU,
-    n_steps,
-    substeps,
-    dt,
-    limit=None,
-    SAT=None,
-):
-    """:func:`_loop` in C (``_kernels.run_loop``), for nq == nv, no clip.
-
-    The same calls and operations in the same order, hence the same
-    rollout bit for bit: the controller at each sample (called with row
-    views ``Q[k]``, ``V[k]`` of the state, each sample its own array), the
-    torque held over ``substeps`` RK4 steps of :func:`_rk4_euclidean`
-    calling the plant's forward dynamics back (or, for a 2-DOF mimic
-    plant, CRBA and the nonlinear effects, the 2x2 solve in C). ``step``,
-    ``limit`` and ``SAT`` are unused (the clip runs in :func:`_loop`).
-    """
-    n = plant.nv
-    Q[0] = q
-    V[0] = v
-    plant_fd = getattr(fd, "mimic2_parts", None) or fd
-    work = [np.empty(n) for _ in range(4)]
-    ref_q, ref_v, ref_a = ref
-    h = dt / substeps
-    n_done, status = _fast.kernels.run_loop(
-        torque,
-        plant_fd,
-        np.linalg.LinAlgError,
-        ref_q,
-        ref_v,
-        ref_a,
-        Q,
-        V,
-        TAU,
-        *work,
-        n_steps,
-        substeps,
-        h,
-        _as_float_vector,
+    rollouts = _simulate(
+        plant,
+        controller,
+        trajectory,
+        q0,
+        v0,
+        t_final=t_final,
+        dt=dt,
+        substeps=substeps,
+        integrator=integrator,
+        saturate=saturate,
+        check_limits=check_limits,
+        n_threads=n_threads,
+        single=False,
     )
-    if status == 1:
-        k = n_done - 1
-        return n_done, (
-            f"the plant's mass matrix stopped being positive definite "
-            f"between t={k * dt:.6g} s and t={(k + 1) * dt:.6g} s"
+    failed = [i for i, ro in enumerate(rollouts) if not ro.success]
+    if failed and throw:
+        raise SimulationError(
+            f"{len(failed)} of {len(rollouts)} members failed; member "
+            f"{failed[0]}: {rollouts[failed[0]].message}",
+            rollouts,
         )
-    if status == 2:
-        return n_done, _divergence_message(
-            plant, Q[n_done], V[n_done], n_done * dt
+    return rollouts
+
+
+def usable_cores() -> int:
+    """Return the number of cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def as_plant(plant, substeps=None, integrator=None):
+    """Return ``plant`` as a Plant: a Robot is wrapped in a PinocchioPlant.
+
+    Raises:
+        TypeError: If ``plant`` is neither a Robot nor a Plant.
+        SettingError: If ``substeps`` or ``integrator`` is given with a
+            Plant (they configure the PinocchioPlant made from a Robot).
+    """
+    if isinstance(plant, Robot):
+        return PinocchioPlant(
+            plant,
+            substeps,
+            integrator="rk4" if integrator is None else (integrator),
         )
-    return n_done, None
-
-
-def _as_float_vector(x):
-    return np.ascontiguousarray(x, dtype=float)
-
-
-def _saturation_limit(plant):
-    """Return the effort limits to clip to, inf where none is stated."""
-    limit = plant.effort_limit
-    # URDF exporters write effort="0" for "no limit given"; a zero limit
-    # would hold the joint torque at zero.
-    return np.where(np.isfinite(limit) & (limit > 0), limit, np.inf)
-
-
-def _check_inputs(plant, controller, trajectory, t_final, dt, substeps):
-    if not isinstance(plant, Robot):
+    if not isinstance(plant, Plant):
         raise TypeError(
-            f"plant must be a finite_time_ctrl.Robot; got "
-            f"{type(plant).__name__} (use finite_time_ctrl.load_robot)"
+            f"plant must be a finite_time_ctrl.Robot or a Plant (nq, nv and "
+            f"step(q, v, tau, dt)); got {type(plant).__name__}"
         )
-    if not isinstance(controller, Controller):
-        raise TypeError(
-            f"controller must be a finite_time_ctrl Controller; got "
-            f"{type(controller).__name__}"
-        )
-    if not isinstance(trajectory, Trajectory):
-        raise TypeError(
-            f"trajectory must be a finite_time_ctrl Trajectory; got "
-            f"{type(trajectory).__name__}"
-        )
-    c = controller.robot
-    if (c.nq, c.nv) != (plant.nq, plant.nv):
-        raise ShapeError(
-            f"the controller's robot has nq={c.nq}, nv={c.nv} but the plant "
-            f"has nq={plant.nq}, nv={plant.nv}"
-        )
-    if (trajectory.nq, trajectory.nv) != (plant.nq, plant.nv):
-        raise ShapeError(
-            f"the trajectory has nq={trajectory.nq}, nv={trajectory.nv} but "
-            f"the plant has nq={plant.nq}, nv={plant.nv}"
-        )
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+    if substeps is not None or integrator is not None:
         raise SettingError(
-            f"dt must be a finite number > 0 [s]; got dt={dt!r}"
+            "substeps and integrator configure the PinocchioPlant made from "
+            "a Robot; set them on your plant instead"
         )
-    if not (
-        isinstance(t_final, (int, float))
-        and math.isfinite(t_final)
-        and t_final > 0
-    ):
-        raise SettingError(
-            f"t_final must be a finite number > 0 [s]; got t_final={t_final!r}"
-        )
-    if isinstance(substeps, bool) or not isinstance(substeps, int):
-        raise SettingError(
-            f"substeps must be an integer >= 1; got substeps={substeps!r}"
-        )
-    if substeps < 1:
-        raise SettingError(
-            f"substeps must be an integer >= 1; got substeps={substeps}"
-        )
+    return plant
+
+
+def _simulate(
+    plant,
+    controller,
+    trajectory,
+    q0,
+    v0,
+    *,
+    t_final,
+    dt,
+    substeps,
+    integrator,
+    saturate,
+    check_limits,
+    n_threads,
+    single,
+):
+    """Check the inputs, run the loop, return the N rollouts."""
+    plant = as_plant(plant, substeps, integrator)
+    nq, nv = plant.nq, plant.nv
+    Q0 = _initial_states(q0, nq, "q0", "nq", single)
+    n = Q0.shape[0]
+    if v0 is None:
+        V0 = np.zeros((n, nv))
+    else:
+        V0 = _initial_states(v0, nv, "v0", "nv", single)
+        if V0.shape[0] != n:
+            raise ShapeError(
+                f"v0 has {V0.shape[0]} rows but q0 has {n}: one initial "
+                f"velocity per member, shape ({n}, {nv})"
+            )
+    controllers = _per_member(controller, Controller, n, "controller")
+    trajectories = _per_member(trajectory, Trajectory, n, "trajectory")
+    for c in _distinct(controllers):
+        _check_sizes("the controller's robot", c.robot, plant)
+    for tr in _distinct(trajectories):
+        _check_sizes("the trajectory", tr, plant)
+    dt = _positive_number(dt, "dt")
+    t_final = _positive_number(t_final, "t_final")
     n_steps = round(t_final / dt)
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * t_final:
         raise SettingError(
             f"t_final must be a positive integer multiple of dt; got "
             f"t_final={t_final!r}, dt={dt!r} (ratio {t_final / dt:.6g})"
         )
-    return n_steps
-
-
-# NumPy converts a Python float operand into an array on every call (0.15
-# us, half the cost of the operation on a short vector); the RK4 constants
-# are therefore kept as 0-d arrays, made once per step size. Same doubles,
-# same products: the results are unchanged bit for bit.
-_RK4_CONSTANTS: dict = {}
-
-
-def _rk4_constants(h):
-    """Return (h/2, h, h/6, 2) as 0-d arrays, cached by ``h``."""
-    c = _RK4_CONSTANTS.get(h)
-    if c is None:
-        if len(_RK4_CONSTANTS) > 64:
-            _RK4_CONSTANTS.clear()
-        c = tuple(np.array(x) for x in (0.5 * h, h, h / 6.0, 2.0))
-        _RK4_CONSTANTS[h] = c
-    return c
-
-
-def _rk4_euclidean(plant, fd, q, v, tau, h):
-    """One RK4 step of (q, v) for nq == nv, where q moves by addition.
-
-    The textbook tableau, operation for operation: a folded form (the
-    stage slopes of q are the stage velocities) saves two NumPy calls but
-    rounds differently, and the finite-time laws amplify round-off near
-    zero error (docs/performance.md), so rollouts would no longer match the
-    textbook loop to 1e-12.
-    """
-    hh, h, h6, two = _rk4_constants(h)
-    a1 = fd(q, v, tau)
-    v2 = v + hh * a1
-    a2 = fd(q + hh * v, v2, tau)
-    v3 = v + hh * a2
-    a3 = fd(q + hh * v2, v3, tau)
-    v4 = v + h * a3
-    a4 = fd(q + h * v3, v4, tau)
-    q_next = q + h6 * (v + two * (v2 + v3) + v4)
-    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
-    return q_next, v_next
-
-
-def _euclidean_step(n, fd):
-    """Return the RK4 step for nq == nv: compiled where it can be.
-
-    With ``_fast.kernels``, :func:`_rk4_euclidean` as one C call
-    (``_kernels.rk4_step``: the same operations in the same order, hence
-    the same bits) that calls the plant's forward dynamics ``fd`` back four
-    times; for a 2-DOF mimic plant (``fd.mimic2_parts``) the C call also
-    does the forward dynamics' solve, calling back only CRBA and the
-    nonlinear effects. Without the kernels, :func:`_rk4_euclidean` itself.
-    (:func:`_compiled_loop` runs these steps inside its own C loop; this
-    one serves the loop with saturation.)
-    """
-    kernels = _fast.kernels
-    if kernels is None:
-        return _rk4_euclidean
-    empty = np.empty
-    # Seen only by the plant's forward dynamics, which keeps no reference;
-    # the returned state is new arrays every step (a controller may keep
-    # the state it was given).
-    qs, v2, v3, v4 = (np.empty(n) for _ in range(4))
-    errors = _fast.KERNEL_INPUT_ERRORS
-    plant_fd = getattr(fd, "mimic2_parts", None) or fd
-    step = kernels.rk4_step
-
-    def rk4_compiled(plant, fd, q, v, tau, h):
-        q_next, v_next = empty(n), empty(n)
-        try:
-            vv = step(plant_fd, q, v, tau, qs, v2, v3, v4, q_next, v_next, h)
-        except errors:
-            return _rk4_euclidean(plant, fd, q, v, tau, h)
-        if vv is None:
-            raise np.linalg.LinAlgError("Matrix is not positive definite")
-        return q_next, v_next
-
-    return rk4_compiled
-
-
-def _rk4_lie_group(plant, fd, q, v, tau, h):
-    """One RK4 step with every stage's configuration on the Lie group."""
-    model, integrate = plant.model, pin.integrate
-    hh, h, h6, two = _rk4_constants(h)
-    a1 = fd(q, v, tau)
-    v2 = v + hh * a1
-    a2 = fd(integrate(model, q, hh * v), v2, tau)
-    v3 = v + hh * a2
-    a3 = fd(integrate(model, q, hh * v2), v3, tau)
-    v4 = v + h * a3
-    a4 = fd(integrate(model, q, h * v3), v4, tau)
-    q_next = integrate(model, q, h6 * (v + two * (v2 + v3) + v4))
-    v_next = v + h6 * (a1 + two * (a2 + a3) + a4)
-    return q_next, v_next
-
-
-def _divergence_message(plant, q, v, t):
-    """Name the joint of a non-finite (or overflowing, > 1e150) state."""
-    names = plant.joint_names
-    with np.errstate(invalid="ignore"):
-        bad_v = ~np.isfinite(v) | (np.abs(v) > 1e150)
-        bad_q = ~np.isfinite(q) | (np.abs(q) > 1e150)
-    if bad_v.any():
-        i = int(np.argmax(bad_v))
-        name = names[i] if i < len(names) else f"#{i}"
-        return (
-            f"the plant diverged at t={t:.6g} s: the velocity of joint "
-            f"{name!r} (index {i}) is {float(v[i])!r}"
+    if (
+        isinstance(n_threads, bool)
+        or not isinstance(n_threads, numbers.Integral)
+        or n_threads < 1
+    ):
+        raise SettingError(
+            f"n_threads must be an integer >= 1; got n_threads={n_threads!r}"
         )
-    i = int(np.argmax(bad_q))
-    return (
-        f"the plant diverged at t={t:.6g} s: configuration entry {i} is "
-        f"{float(q[i])!r}"
+    n_threads = min(int(n_threads), n, usable_cores())
+    # The plant's Robot names joints and gives the limits; a plant without
+    # one borrows the controller's (same joints, nominal values).
+    plant_robot = getattr(plant, "robot", None)
+    robot = plant_robot or controllers[0].robot
+
+    t = np.arange(n_steps + 1) * dt
+    refs = {id(tr): tr.sample(t) for tr in _distinct(trajectories)}
+    if check_limits is not None:
+        for ref in refs.values():
+            check_reference(robot, ref, t, on_violation=check_limits)
+    # Time-major batch references: [k] is the (N, ·) slice of step k.
+    ref = tuple(
+        np.stack([refs[id(tr)][j] for tr in trajectories], axis=1)
+        for j in range(3)
     )
+    limit = _saturation_limit(robot) if saturate else None
+    with (
+        using_threads(n_threads),
+        np.errstate(over="ignore", invalid="ignore"),
+    ):
+        # Divergence is detected and reported by joint and time; NumPy's
+        # overflow warnings on the way there would only repeat it.
+        result = run_loop(
+            plant,
+            batch_law(controllers),
+            ref,
+            Q0.copy(),
+            V0.copy(),
+            n_steps,
+            dt,
+            limit,
+            robot.velocity_names,
+        )
+    settings = {
+        "dt": dt,
+        "t_final": n_steps * dt,
+        "substeps": (
+            plant.substeps(dt) if isinstance(plant, PinocchioPlant) else None
+        ),
+        "integrator": (
+            plant.integrator.name
+            if isinstance(plant, PinocchioPlant)
+            else None
+        ),
+        "saturate": bool(saturate),
+        "plant": repr(plant) if plant_robot is None else plant_robot.name,
+        "plant_urdf": None
+        if robot.urdf_path is None
+        else str(robot.urdf_path),
+        "plant_package_dirs": list(robot.package_dirs),
+        "joint_names": robot.joint_names,
+    }
+    if not single:
+        settings["batch"] = {"size": n, "n_threads": n_threads}
+    return [
+        _rollout(
+            result,
+            i,
+            robot,
+            controllers[i],
+            trajectories[i],
+            ref,
+            t,
+            dict(
+                settings,
+                q0=Q0[i].tolist(),
+                v0=None if v0 is None else V0[i].tolist(),
+            ),
+            single,
+        )
+        for i in range(n)
+    ]
 
 
-def _make_rollout(
-    plant, controller, trajectory, t, ref, Q, V, TAU, n, settings
+def _rollout(
+    result, i, robot, controller, trajectory, ref, t, settings, single
 ):
-    t, Q, V, TAU = t[:n], Q[:n], V[:n], TAU[:n]
-    q_d, v_d, a_d = ref.q[:n], ref.v[:n], ref.a[:n]
-    if plant.is_euclidean:
-        e = Q - q_d
-    else:
-        e = np.array([plant.difference(q_d[k], Q[k]) for k in range(n)])
-        e = e.reshape(n, plant.nv)
+    """Return member ``i``'s Rollout from the loop's batch arrays."""
+    k = int(result.n_done[i])
+    q = np.ascontiguousarray(result.q[:k, i])
+    v = np.ascontiguousarray(result.v[:k, i])
+    q_d, v_d, a_d = (np.ascontiguousarray(r[:k, i]) for r in ref)
     settings.update(
         controller=type(controller).__name__,
         controller_repr=repr(controller),
-        plant=plant.name,
-        plant_urdf=None if plant.urdf_path is None else str(plant.urdf_path),
-        plant_package_dirs=list(plant.package_dirs),
         trajectory=repr(trajectory),
-        joint_names=plant.joint_names,
     )
-    return Rollout(
-        t=t,
-        q=Q,
-        v=V,
-        tau=TAU,
+    if not single:
+        settings["batch"] = dict(settings["batch"], member=i)
+    rollout = Rollout(
+        t=t[:k],
+        q=q,
+        v=v,
+        tau=np.ascontiguousarray(result.tau[:k, i]),
         q_d=q_d,
         v_d=v_d,
         a_d=a_d,
-        e=e,
-        de=V - v_d,
+        e=robot.difference(q_d, q).reshape(k, robot.nv),
+        de=v - v_d,
         settings=settings,
     )
+    if result.saturated is not None:
+        rollout.saturated = np.ascontiguousarray(result.saturated[:k, i])
+    if i in result.failures:
+        member = "" if single else f"member {i}: "
+        rollout.fail(f"{member}{result.failures[i]}; {DIVERGENCE_REMEDY}")
+    return rollout
+
+
+def _distinct(items):
+    return list({id(x): x for x in items}.values())
+
+
+def _check_sizes(what, obj, plant):
+    if (obj.nq, obj.nv) != (plant.nq, plant.nv):
+        raise ShapeError(
+            f"{what} has nq={obj.nq}, nv={obj.nv} but the plant has "
+            f"nq={plant.nq}, nv={plant.nv}"
+        )
+
+
+def _positive_number(x, name):
+    if (
+        isinstance(x, bool)
+        or not isinstance(x, numbers.Real)
+        or not math.isfinite(x)
+        or x <= 0
+    ):
+        raise SettingError(
+            f"{name} must be a finite number > 0 [s]; got {name}={x!r}"
+        )
+    return float(x)
+
+
+def _initial_states(x, size, name, size_name, single):
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 2 or x.shape[1] != size:
+        shown = x[0].shape if single and x.ndim == 2 else x.shape
+        want = f"({size},)" if single else f"(N, {size})"
+        hint = (
+            ""
+            if single
+            else (f"; for one rollout use simulate(), or {name}[None, :]")
+        )
+        raise ShapeError(
+            f"{name} has shape {shown} but the plant has {size_name}={size}; "
+            f"expected shape {want}{hint}"
+        )
+    if x.shape[0] == 0:
+        raise ShapeError(
+            f"{name} has shape {x.shape}: a batch needs at least one member "
+            f"(N >= 1)"
+        )
+    if not np.all(np.isfinite(x)):
+        row, col = np.argwhere(~np.isfinite(x))[0]
+        where = f"{name}[{col}]" if single else f"{name}[{row}, {col}]"
+        raise SettingError(
+            f"{name} must be finite; got {where}={float(x[row, col])!r}"
+        )
+    return x
+
+
+def _per_member(value, kind, n, name):
+    plural = {"controller": "controllers", "trajectory": "trajectories"}[name]
+    if isinstance(value, kind):
+        return [value] * n
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        items = list(value)
+        if len(items) != n:
+            raise ShapeError(
+                f"{len(items)} {plural} for {n} members: give one {name} or "
+                f"a sequence of N={n}"
+            )
+        for i, item in enumerate(items):
+            if not isinstance(item, kind):
+                raise TypeError(
+                    f"{name}[{i}] must be a finite_time_ctrl "
+                    f"{kind.__name__}; got {type(item).__name__}"
+                )
+        return items
+    raise TypeError(
+        f"{name} must be a finite_time_ctrl {kind.__name__}; got "
+        f"{type(value).__name__}"
+    )
+
+
+def _saturation_limit(robot):
+    """Return the effort limits to clip to, inf where none is stated."""
+    limit = robot.effort_limit
+    # URDF exporters write effort="0" for "no limit given"; a zero limit
+    # would hold the joint torque at zero.
+    return np.where(np.isfinite(limit) & (limit > 0), limit, np.inf)

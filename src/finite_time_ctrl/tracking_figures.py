@@ -4,17 +4,32 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 
-def tracking_figures(rollout, out_dir, *, prefix="") -> list[Path]:
-    """Write position-error, velocity-error and torque plots as PNG.
+#: Smallest |e| drawn on the log axis: errors at rounding level (and exact
+#: zeros) sit on this floor instead of vanishing.
+ERROR_FLOOR = 1e-16
+
+
+def tracking_figures(
+    rollout, out_dir, *, prefix="", fmt="png", dpi=100
+) -> list[Path]:
+    """Write the errors and torques of a rollout, one panel per joint.
+
+    ``errors`` plots |e| of every joint on a log axis, where finite-time
+    convergence shows as a plunge and the sampling floor as a plateau;
+    each joint has its own panel, so joints with identical curves cannot
+    hide one another. ``torques`` plots each joint's torque in its panel.
 
     Args:
         rollout: The :class:`~finite_time_ctrl.Rollout`.
         out_dir: Directory to write into (created if missing).
         prefix: Prefix of the file names.
+        fmt: ``"png"``, ``"pdf"`` or ``"svg"``.
+        dpi: Resolution of raster formats [dots per inch].
 
     Returns:
-        The paths written: ``errors.png`` and ``torques.png``.
+        The paths written: ``errors.<fmt>`` and ``torques.<fmt>``.
     """
     import matplotlib
 
@@ -23,38 +38,32 @@ def tracking_figures(rollout, out_dir, *, prefix="") -> list[Path]:
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    names = rollout.settings.get("joint_names") or [
-        f"v{j}" for j in range(rollout.tau.shape[1])
-    ]
-    names = list(names)[: rollout.tau.shape[1]]
-    names += [f"v{j}" for j in range(len(names), rollout.tau.shape[1])]
+    nv = rollout.tau.shape[1]
+    names = list(rollout.settings.get("joint_names") or [])[:nv]
+    names += [f"v{j}" for j in range(len(names), nv)]
     title = (
         f"{rollout.settings.get('plant', '')}: "
         f"{rollout.controller_name}, dt={rollout.settings.get('dt')} s"
     )
     paths = []
-    fig, (ax_e, ax_de) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-    for j, name in enumerate(names):
-        ax_e.plot(rollout.t, rollout.e[:, j], label=name)
-        ax_de.plot(rollout.t, rollout.de[:, j], label=name)
-    ax_e.set_ylabel("position error e [rad or m]")
-    ax_de.set_ylabel("velocity error de [rad/s or m/s]")
-    ax_de.set_xlabel("t [s]")
-    ax_e.set_title(title)
-    ax_e.legend(fontsize="small", ncol=2)
-    fig.tight_layout()
-    paths.append(out_dir / f"{prefix}errors.png")
-    fig.savefig(paths[-1], dpi=100)
-    plt.close(fig)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for j, name in enumerate(names):
-        ax.plot(rollout.t, rollout.tau[:, j], label=name)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("torque tau [N m or N]")
-    ax.set_title(title)
-    ax.legend(fontsize="small", ncol=2)
-    fig.tight_layout()
-    paths.append(out_dir / f"{prefix}torques.png")
-    fig.savefig(paths[-1], dpi=100)
-    plt.close(fig)
+    for kind, values, label in (
+        ("errors", np.maximum(np.abs(rollout.e), ERROR_FLOOR), "|e|"),
+        ("torques", rollout.tau, "tau"),
+    ):
+        fig, axes = plt.subplots(
+            nv, 1, sharex=True, figsize=(8, 1.2 + 1.1 * nv), squeeze=False
+        )
+        for j, ax in enumerate(axes[:, 0]):
+            ax.plot(rollout.t, values[:, j], color=f"C{j % 10}", lw=1.0)
+            if kind == "errors":
+                ax.set_yscale("log")
+            ax.set_ylabel(f"{label} {names[j]}", fontsize=7)
+            ax.grid(True, alpha=0.3)
+        axes[-1, 0].set_xlabel("t [s]")
+        unit = "[rad or m]" if kind == "errors" else "[N m or N]"
+        fig.suptitle(f"{title}; {label} per joint {unit}", fontsize=9)
+        fig.tight_layout()
+        paths.append(out_dir / f"{prefix}{kind}.{fmt}")
+        fig.savefig(paths[-1], dpi=dpi)
+        plt.close(fig)
     return paths

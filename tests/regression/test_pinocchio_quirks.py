@@ -8,33 +8,6 @@ import pinocchio as pin
 import finite_time_ctrl as ftc
 
 
-def test_upper_triangular_crba_is_completed(monkeypatch):
-    """CRBA of Pinocchio < 3 filled only the upper triangle (pinocchio
-    issues #1298, #2027); Robot.mass_matrix completes it."""
-    model = pin.buildSampleModelManipulator()
-    q = pin.randomConfiguration(model)
-    full = ftc.Robot(model).mass_matrix(q)
-    assert np.tril(full, -1).any()  # this Pinocchio fills both triangles
-    original = pin.crba
-    monkeypatch.setattr(pin, "crba", lambda *a: np.triu(original(*a)))
-    robot = ftc.Robot(model)  # detects the upper-only CRBA when built
-    np.testing.assert_array_equal(robot.mass_matrix(q), full)
-
-
-def test_upper_triangular_crba_cholesky_path(paper_arm, monkeypatch):
-    """The mimic arm's forward dynamics factors CRBA: it needs both
-    triangles too."""
-    q, v = np.array([0.3, 1.1]), np.array([0.5, -0.2])
-    tau = np.array([3.0, -1.0])
-    a = paper_arm.forward_dynamics(q, v, tau)
-    original = pin.crba
-    monkeypatch.setattr(pin, "crba", lambda *a: np.triu(original(*a)))
-    robot = ftc.load_robot("paper_2dof")
-    np.testing.assert_allclose(
-        robot.forward_dynamics(q, v, tau), a, rtol=0, atol=1e-14
-    )
-
-
 def test_results_are_fresh_arrays_not_views_of_data():
     """The RK4 stages keep four accelerations alive at once: each call must
     return a new array, not a view of ``data.ddq`` or ``data.tau``."""

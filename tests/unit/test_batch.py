@@ -1,13 +1,14 @@
 """simulate_batch(): each member is the single simulate() of its inputs.
 
-The batch repeats the single loop operation for operation on (N, ·) arrays
-and Pinocchio's batched RNEA/ABA run the same C++ as the single calls (ABA
-in the world convention on both paths), so the two should agree exactly;
-the assertions allow 1e-12 (absolute on states of order 1, relative on
-torques), the bound the batch promises. Over seconds of a finite-time law a
-difference in the last bit grows by orders of magnitude (Sig amplifies
-round-off near zero error, docs/performance.md), so these comparisons
-fail loudly if an operation is reordered, not only if the maths is wrong.
+simulate() is the batch of one: both run the same loop, laws and
+integrator on (N, ·) arrays, and Pinocchio's batched RNEA/ABA run the same
+C++ as the single calls (ABA in the world convention on both paths), so
+the two should agree to rounding; the assertions allow 1e-12 (absolute on
+states of order 1, relative on torques), the bound the batch promises.
+Over seconds of a finite-time law a difference in the last bit grows by
+orders of magnitude (Sig amplifies round-off near zero error), so these
+comparisons fail loudly if an operation is reordered, not only if the
+maths is wrong.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import pinocchio as pin
 import pytest
 
 import finite_time_ctrl as ftc
-from finite_time_ctrl.batch import _batched_torque
+from finite_time_ctrl.simulate import usable_cores
 from finite_time_ctrl.trajectories import PaperTrajectory
 
 DT = 1e-3  # [s]
@@ -102,10 +103,6 @@ def test_different_gains_and_references_per_member(arm6, rng, name, n_threads):
         "CFPD+": lambda i: ftc.CFPDPlus(arm6, Kp=kp[i], Kd=kd[i], a1=0.5),
     }[name]
     ctrls = [make(i) for i in range(n)]
-    # FIDC, IDC, CTSM take the vectorised law (one rneaInParallel), CFPD+
-    # the member-by-member one: both are compared below.
-    law = _batched_torque(ctrls, n_threads).__name__
-    assert law == ("member_torque" if name == "CFPD+" else name.lower())
     trajs = [_traj6(1.0 - 0.1 * i) for i in range(n)]
     q0 = np.linspace(0.4, -0.3, 6) + 0.2 * rng.standard_normal((n, 6))
     batch = ftc.simulate_batch(
@@ -126,19 +123,17 @@ def test_different_gains_and_references_per_member(arm6, rng, name, n_threads):
         assert batch[i].settings["batch"] == {
             "member": i,
             "size": n,
-            "n_threads": n_threads,
+            "n_threads": min(n_threads, usable_cores()),
         }
 
 
 def test_model_mismatch_and_mixed_exponents(arm6, rng):
     """The controller's nominal robot differs from the plant, and FIDC
-    members with different a1 take the member-by-member law."""
+    members with different a1 are stacked into one law."""
     nominal = ftc.Robot(pin.buildSampleModelManipulator())  # no damping
     ctrls = [
         ftc.FIDC(nominal, Kp=40.0, Kd=20.0, a1=a1) for a1 in (0.3, 0.5, 0.7)
     ]
-    assert _batched_torque(ctrls, 1).__name__ == "member_torque"
-    assert _batched_torque(ctrls[1:2] * 3, 1).__name__ == "fidc"
     q0 = np.linspace(0.4, -0.3, 6) + 0.2 * rng.standard_normal((3, 6))
     batch = ftc.simulate_batch(arm6, ctrls, _traj6(), q0, t_final=0.5, dt=DT)
     for i in range(3):
@@ -231,7 +226,7 @@ def test_a_diverging_member_stops_and_the_others_run_on(
             plant, ctrls[i], traj, q0[i], t_final=1.0, dt=DT, throw=False
         )
         _assert_same(batch[i], single)
-    assert len(batch[1]) < 1001 and batch[1].status == 1
+    assert len(batch[1]) < 1001 and batch[1].status == -1
     assert batch[1].message.startswith("member 1: ")
     single1 = ftc.simulate(
         plant, ctrls[1], traj, q0[1], t_final=1.0, dt=DT, throw=False
@@ -270,7 +265,7 @@ def test_empty_batch_is_refused(paper_arm, fidc):
     "q0, match",
     [
         ([2.0, -1.0], r"shape \(2,\).*\(N, 2\).*q0\[None, :\]"),
-        (np.zeros((3, 3)), r"shape \(3, 3\).*\(N, 2\) \(nq=2\)"),
+        (np.zeros((3, 3)), r"shape \(3, 3\).*nq=2.*\(N, 2\)"),
         (np.zeros((3, 2, 1)), r"shape \(3, 2, 1\)"),
     ],
 )
@@ -310,7 +305,7 @@ def test_sequences_must_have_one_entry_per_member(paper_arm, fidc):
         ftc.simulate_batch(
             paper_arm, [fidc, fidc], PaperTrajectory(), q0, t_final=0.1, dt=DT
         )
-    with pytest.raises(ftc.ShapeError, match="4 trajectorys for 3 members"):
+    with pytest.raises(ftc.ShapeError, match="4 trajectories for 3 members"):
         ftc.simulate_batch(
             paper_arm, fidc, [PaperTrajectory()] * 4, q0, t_final=0.1, dt=DT
         )
@@ -378,11 +373,19 @@ def test_n_threads_must_be_a_positive_integer(paper_arm, fidc, bad):
         )
 
 
-def test_default_threads_is_bounded_by_the_batch():
-    from finite_time_ctrl.batch import default_threads
-
-    assert default_threads(1) == 1
-    assert 1 <= default_threads(1000) <= 1000
+def test_threads_are_capped_at_the_members_and_the_cores(paper_arm, fidc):
+    """A thread count above the members or the cores runs on fewer."""
+    batch = ftc.simulate_batch(
+        paper_arm,
+        fidc,
+        PaperTrajectory(),
+        np.zeros((2, 2)),
+        t_final=0.01,
+        dt=DT,
+        n_threads=10_000,
+    )
+    used = batch[0].settings["batch"]["n_threads"]
+    assert used == min(2, usable_cores())
 
 
 def test_saturation_and_limit_checks_as_in_simulate(tmp_path, rng):

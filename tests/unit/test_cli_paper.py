@@ -11,6 +11,7 @@ import pytest
 
 from finite_time_ctrl import Rollout, metrics
 from finite_time_ctrl.cli import main
+from finite_time_ctrl.report import rounded
 
 KEYS = {
     "tau0",
@@ -48,7 +49,33 @@ def test_rollouts_are_the_papers_setup_and_match_the_metrics(paper_out):
         assert ro.controller_name == {"CFPD+": "CFPDPlus"}.get(name, name)
         assert len(ro) == 5001 and ro.t[-1] == pytest.approx(5.0)
         np.testing.assert_array_equal(ro.q[0], [2.0, -1.0])
-        assert doc["controllers"][name]["joints"] == metrics.joint_metrics(ro)
+        # metrics.json carries 12 significant digits (report.rounded).
+        assert doc["controllers"][name]["joints"] == rounded(
+            metrics.joint_metrics(ro)
+        )
+
+
+def test_metrics_json_says_what_it_is(paper_out):
+    """Units, the settings that made the numbers, and the versions."""
+    import pinocchio as pin
+
+    import finite_time_ctrl as ftc
+
+    doc = json.loads((paper_out / "metrics.json").read_text())
+    assert doc["units"]["settling_time"].startswith("s")
+    assert doc["units"]["peak_abs_tau"] == "N m"
+    assert doc["versions"] == {
+        "finite_time_ctrl": ftc.__version__,
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+    }
+    s = doc["settings"]
+    assert (s["plant"], s["dt"], s["t_final"]) == ("paper_2dof", 0.001, 5.0)
+    assert s["q0"] == [2.0, -1.0] and s["integrator"] == "rk4"
+    assert doc["controllers"]["FIDC"]["gains"]["Kp"] == [50.0, 40.0]
+    # Settling times are whole periods: 1.215 s, never 1.2150000000000001.
+    text = (paper_out / "metrics.json").read_text()
+    assert "000000000" not in text and "99999999" not in text
 
 
 def test_ten_figures_are_pngs(paper_out):

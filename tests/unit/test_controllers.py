@@ -120,7 +120,7 @@ def test_damping_enters_every_controller(tmp_path, rng):
     D = damped.damping
     q, qd = rng.uniform(-1, 1, (2, 2))
     v, vd, ad = rng.uniform(-1, 1, (3, 2))
-    for name in GAINS:
+    for name in paper_controllers(bare):
         with_d = paper_controllers(damped)[name].torque(q, v, qd, vd, ad)
         without = paper_controllers(bare)[name].torque(q, v, qd, vd, ad)
         term = D * (vd if name == "CFPD+" else v)
@@ -146,7 +146,7 @@ def test_damping_enters_every_controller(tmp_path, rng):
     ],
 )
 def test_fidc_gain_errors(kwargs, match, paper_arm):
-    gains = dict(GAINS["FIDC"], **kwargs)
+    gains = dict(GAINS["fidc"], **kwargs)
     with pytest.raises(ftc.GainError, match=match):
         ftc.FIDC(paper_arm, **gains)
 
@@ -157,7 +157,7 @@ def test_gain_error_is_a_value_error(paper_arm):
 
 
 def test_fidc_warns_when_a2_breaks_homogeneity(paper_arm):
-    gains = dict(GAINS["FIDC"], a2=0.5)
+    gains = dict(GAINS["fidc"], a2=0.5)
     with pytest.warns(UserWarning, match="finite-time proof.*no longer"):
         ctrl = ftc.FIDC(paper_arm, **gains)
     assert ctrl.homogeneity_degree is None
@@ -185,7 +185,7 @@ def test_fidc_default_a2(paper_arm):
     ],
 )
 def test_ctsm_gain_errors(kwargs, match, paper_arm):
-    gains = dict(GAINS["CTSM"], **kwargs)
+    gains = dict(GAINS["ctsm"], **kwargs)
     with pytest.raises(ftc.GainError, match=match):
         ftc.CTSM(paper_arm, **gains)
 

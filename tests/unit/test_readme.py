@@ -59,5 +59,10 @@ def test_every_python_block_of_the_readme_runs(tmp_path, monkeypatch):
         for k, code in enumerate(blocks):
             exec(compile(code, f"README block {k}", "exec"), namespace)
     assert isinstance(namespace["rollout"], Rollout)
-    assert len(namespace["rollouts"]) == 256
+    assert len(namespace["rollouts"]) == 64
     assert all(r.success for r in namespace["rollouts"])
+    # The sweep: one member per gain, in order, each with its own Kp.
+    sweep = namespace["by_gain"]
+    assert [
+        r.settings["controller_repr"].split("Kp=")[1][:3] for r in sweep
+    ] == ["[30", "[50", "[80"]

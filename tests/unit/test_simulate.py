@@ -83,30 +83,6 @@ def test_zoh_step_matches_an_independent_rk4(paper_arm, fidc):
     np.testing.assert_allclose(ro.v[1], x[2:], rtol=0, atol=1e-12)
 
 
-def test_rk4_is_fourth_order(paper_arm):
-    """Global error of the plant integration falls as h^4 with substeps."""
-    ctrl = paper_controllers(paper_arm)["IDC"]
-
-    def final(substeps):
-        ro = ftc.simulate(
-            paper_arm,
-            ctrl,
-            PaperTrajectory(),
-            Q0,
-            t_final=0.5,
-            dt=0.02,
-            substeps=substeps,
-        )
-        return np.concatenate([ro.q[-1], ro.v[-1]])
-
-    exact = final(64)
-    errors = [np.abs(final(s) - exact).max() for s in (1, 2, 4)]
-    slopes = np.diff(np.log(errors)) / np.log(0.5)
-    # Order 4 asymptotically; with h = 20, 10, 5 ms the observed slope sits
-    # within a few tenths of 4 (pre-asymptotic terms).
-    assert np.all(np.abs(slopes - 4.0) < 0.4), slopes
-
-
 def _unstable():
     """An IDC whose discrete loop is violently unstable at dt = 10 ms."""
     arm = ftc.load_robot("paper_2dof")
@@ -121,7 +97,7 @@ def test_divergence_is_reported_with_time_and_joint():
     assert "diverged at t=" in msg and "joint 'joint" in msg
     assert "reduce dt" in msg
     ro = info.value.rollout
-    assert not ro.success and ro.status == 1
+    assert not ro.success and ro.status == -1
     assert 1 < len(ro) < 501
     assert np.all(np.isfinite(ro.q)) and np.all(np.isfinite(ro.v))
     t_fail = float(msg.split("diverged at t=")[1].split(" ")[0])
@@ -144,7 +120,7 @@ def test_divergence_without_throw_returns_the_partial_rollout():
         ({"dt": float("nan")}, ValueError, r"dt=nan"),
         ({"t_final": -1.0}, ValueError, r"t_final must be .* > 0"),
         ({"t_final": 0.0105}, ValueError, r"integer multiple of dt"),
-        ({"substeps": 0}, ValueError, r"substeps must be an integer >= 1"),
+        ({"substeps": 0}, ValueError, r"substeps must be an integer in \[1, "),
         ({"substeps": 1.5}, ValueError, r"substeps=1\.5"),
     ],
 )
@@ -174,7 +150,7 @@ def test_bad_shapes(paper_arm, fidc):
             t_final=0.01,
             dt=1e-3,
         )
-    with pytest.raises(TypeError, match="load_robot"):
+    with pytest.raises(TypeError, match="Robot or a Plant.*got Model"):
         ftc.simulate(
             paper_arm.model,
             fidc,

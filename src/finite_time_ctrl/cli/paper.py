@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ._options import add_figure_options
+
 
 def add_parser(sub) -> None:
     """Register ``ftc paper``."""
@@ -13,8 +15,8 @@ def add_parser(sub) -> None:
         description=(
             "Run FIDC, IDC, CTSM and CFPD+ on the paper's 2-DOF arm "
             "(Eq. 15) tracking Eq. (16) from q(0) = (2, -1) for 5 s at "
-            "1 ms; print a table and write metrics.json, Figs 1-10 as PNG "
-            "and each rollout as .npz."
+            "1 ms; print a table and write metrics.json, Figs 1-10 (PNG, "
+            "PDF or SVG) and each rollout as .npz."
         ),
     )
     p.add_argument(
@@ -28,6 +30,7 @@ def add_parser(sub) -> None:
         action="store_true",
         help="skip the PNG figures (no matplotlib needed)",
     )
+    add_figure_options(p)
     p.add_argument(
         "--html",
         type=Path,
@@ -43,7 +46,13 @@ def run(args) -> int:
     """Run the paper's comparison and write its outputs."""
     from ..paper import run_paper
 
-    rollouts = run_paper(args.out, figures=not args.no_figures, echo=print)
+    rollouts = run_paper(
+        args.out,
+        figures=not args.no_figures,
+        echo=print,
+        fmt=args.format,
+        dpi=args.dpi,
+    )
     if args.html is not None:
         _write_pages(rollouts, args.html)
     return 0

@@ -6,30 +6,12 @@ import json
 import math
 from pathlib import Path
 
+from ._options import add_figure_options
 from .view import _port
 
-CONTROLLERS = ("fidc", "idc", "ctsm", "cfpd")
 TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
 
-#: Default gains. FIDC, IDC and CTSM act through M(q) (acceleration units,
-#: the same on every joint: the paper's joint-1 values of Section 5);
-#: CFPD+ is a torque-level PD, so its Kp, Kd are these values scaled per
-#: joint by the diagonal of M(q0).
-DEFAULT_GAINS = {
-    "fidc": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5},
-    "idc": {"Kp": 50.0, "Kd": 25.0},
-    "ctsm": {"beta": 0.5, "gamma": 1.5, "k1": 25.0, "k2": 20.0, "r": 0.2},
-    "cfpd": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5},
-}
-_GAIN_OPTIONS = ("Kp", "Kd", "a1", "a2", "beta", "gamma", "k1", "k2", "r")
-
-_HELP = """\
-default gains (per joint, overridable by --gains FILE, then by options):
-  fidc  Kp=50 Kd=25 a1=0.5 (a2 = 2 a1/(1+a1)), acceleration units
-  idc   Kp=50 Kd=25
-  ctsm  beta=0.5 gamma=1.5 k1=25 k2=20 r=0.2
-  cfpd  Kp=50 M_ii(q0), Kd=25 M_ii(q0), a1=0.5: CFPD+ is a torque-level
-        PD, so the gains are scaled per joint by the diagonal of M(q0)
+_HELP_TAIL = """\
 A gain is a number (all joints) or a comma list of nv numbers. A gains
 file is TOML or JSON, e.g. {"Kp": [80, 80, 40], "Kd": 30, "a1": 0.6}.
 The reference q_d(t) is an offset about the centre configuration (the
@@ -40,9 +22,31 @@ at 0.25 of the range). Continuous joints: see docs/robots.md.
 """
 
 
+def _gain_options(controllers) -> list[str]:
+    """Return every gain name of the registered controllers, sorted."""
+    names = set()
+    for cls in controllers.values():
+        names.update(cls.gain_names)
+    return sorted(names, key=str.lower)
+
+
+def _help(controllers) -> str:
+    lines = [
+        "default gains (per joint, overridable by --gains FILE, then "
+        "by options):"
+    ]
+    for name, cls in controllers.items():
+        lines.append(f"  {name:<5} {cls.gain_help}")
+    return "\n".join(lines) + "\n" + _HELP_TAIL
+
+
 def add_parser(sub) -> None:
     """Register ``ftc track``."""
     import argparse
+
+    from ..controllers import registered
+
+    controllers = registered()
 
     p = sub.add_parser(
         "track",
@@ -53,7 +57,7 @@ def add_parser(sub) -> None:
             "per-joint layout as ftc paper), errors.png, torques.png and "
             "rollout.npz to --out."
         ),
-        epilog=_HELP,
+        epilog=_help(controllers),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
@@ -76,11 +80,11 @@ def add_parser(sub) -> None:
         default=None,
         help="viscous friction added on every joint [N m s/rad]",
     )
-    p.add_argument("--controller", choices=CONTROLLERS, default="fidc")
+    p.add_argument("--controller", choices=list(controllers), default="fidc")
     p.add_argument(
         "--gains", type=Path, default=None, help="TOML or JSON file of gains"
     )
-    for name in _GAIN_OPTIONS:
+    for name in _gain_options(controllers):
         p.add_argument(
             f"--{name.lower()}",
             dest=f"gain_{name}",
@@ -139,10 +143,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--substeps",
-        type=int,
+        type=_substeps,
         default=None,
-        help="RK4 steps per period (default: enough for the "
-        "plant's damping to be integrated stably)",
+        help="RK4 steps per period, an integer >= 1 (default: enough for "
+        "the plant's damping to be integrated stably)",
     )
     p.add_argument(
         "--saturate",
@@ -157,6 +161,7 @@ def add_parser(sub) -> None:
         "limits (default warn)",
     )
     p.add_argument("--no-figures", action="store_true")
+    add_figure_options(p, dpi=100.0)
     p.add_argument(
         "--html",
         type=Path,
@@ -186,13 +191,15 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Run the rollout and write its outputs."""
+    import sys
     import warnings
 
     import numpy as np
 
-    from .. import metrics
     from ..exceptions import LimitWarning
     from ..loading import load_robot
+    from ..plants import PinocchioPlant
+    from ..report import metrics_document
     from ..simulate import simulate
 
     # The output directory first: a path that cannot be written must fail
@@ -206,11 +213,11 @@ def run(args) -> int:
     )
     center, span = _center_and_span(robot)
     trajectory = _trajectory(args, robot, center, span)
-    controller = _controller(args, robot, trajectory)
     q_ref0 = trajectory(trajectory.t_start).q
+    controller = _controller(args, robot, q_ref0)
     offset = np.minimum(args.initial_offset, 0.25 * span)
     q0 = robot.integrate(q_ref0, offset)
-    substeps = args.substeps or _stable_substeps(robot, q0, args.dt)
+    plant = PinocchioPlant(robot, substeps=args.substeps)
     rate = robot.damping_rate(q0)
     if rate * args.dt > 0.25:
         print(
@@ -218,18 +225,18 @@ def run(args) -> int:
             f"at {rate:.3g} 1/s, faster than the control period dt="
             f"{args.dt:g} s resolves (rate * dt = {rate * args.dt:.2g} > "
             f"0.25); the held torque cannot compensate it and tracking "
-            f"degrades; try --dt {0.25 / rate:.2g}"
+            f"degrades; try --dt {0.25 / rate:.2g}",
+            file=sys.stderr,
         )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", LimitWarning)
         rollout = simulate(
-            robot,
+            plant,
             controller,
             trajectory,
             q0,
             t_final=args.t_final,
             dt=args.dt,
-            substeps=substeps,
             throw=False,
             saturate=args.saturate,
             check_limits=(
@@ -237,34 +244,22 @@ def run(args) -> int:
             ),
         )
     for w in caught:
-        print(f"ftc track: warning: {w.message}")
-    name = type(controller).__name__
-    report = {
-        "controllers": {
-            name: {
-                "joints": metrics.joint_metrics(rollout),
-                "joint_names": robot.velocity_names,
-                "success": rollout.success,
-                "message": rollout.message,
-                "controller": repr(controller),
-            }
-        },
-        "robot": {"name": robot.name, "nq": robot.nq, "nv": robot.nv},
-        "trajectory": repr(trajectory),
-        "settings": {
-            "dt": args.dt,
-            "t_final": args.t_final,
-            "substeps": substeps,
-            "saturate": args.saturate,
-        },
-    }
+        print(f"ftc track: warning: {w.message}", file=sys.stderr)
+    name = controller.label
+    report = metrics_document({name: rollout}, {name: controller})
+    report["robot"] = {"name": robot.name, "nq": robot.nq, "nv": robot.nv}
     (args.out / "metrics.json").write_text(json.dumps(report, indent=2))
     rollout.save(args.out / "rollout.npz")
     written = ["metrics.json", "rollout.npz"]
     if not args.no_figures:
         from ..tracking_figures import tracking_figures
 
-        written += [p.name for p in tracking_figures(rollout, args.out)]
+        written += [
+            p.name
+            for p in tracking_figures(
+                rollout, args.out, fmt=args.format, dpi=args.dpi
+            )
+        ]
     final = np.abs(rollout.e[-1]).max() if len(rollout) else float("nan")
     print(
         f"{robot.name}: {name} over {rollout.t[-1]:.3g} s, dt={args.dt:g} s: "
@@ -313,26 +308,50 @@ def _center_and_span(robot):
     return center, span
 
 
-def _stable_substeps(robot, q0, dt) -> int:
-    # RK4 is stable on the negative real axis for h * rate < 2.78; keep a
-    # margin and use h * rate <= 2.
-    rate = robot.damping_rate(q0)
-    return max(1, math.ceil(rate * dt / 2.0))
+def _substeps(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer >= 1 (omit it for automatic substeps); "
+            f"got {text!r}"
+        )
+    return value
 
 
-def _floats(text, name):
-    from ..exceptions import GainError
+def _floats(text, name, error=None, size=None):
+    """Return a number or a list of numbers from ``"x"`` or ``"x,y,..."``.
 
+    Raises:
+        ``error`` (SettingError by default): If the text is not numbers.
+        ShapeError: If ``size`` is given and a list has another length.
+    """
+    from ..exceptions import SettingError, ShapeError
+
+    error = SettingError if error is None else error
     try:
         values = [float(x) for x in str(text).split(",") if x.strip()]
     except ValueError:
-        raise GainError(
+        raise error(
             f"{name} must be a number or a comma-separated list of numbers; "
             f"got {text!r}"
         ) from None
     if not values:
-        raise GainError(f"{name} is empty")
-    return values[0] if len(values) == 1 else values
+        raise error(f"{name} is empty")
+    if not all(math.isfinite(x) for x in values):
+        raise error(f"{name} must be finite; got {text!r}")
+    if len(values) == 1:
+        return values[0]
+    if size is not None and len(values) != size:
+        raise ShapeError(
+            f"{name} has {len(values)} values but the robot has "
+            f"{size} joints; give one value or {size}"
+        )
+    return values
 
 
 def _trajectory(args, robot, default_center, span):
@@ -343,7 +362,7 @@ def _trajectory(args, robot, default_center, span):
 
     center = default_center
     if args.center is not None:
-        center = np.atleast_1d(_floats(args.center, "--center"))
+        center = np.atleast_1d(_floats(args.center, "--center", size=robot.nq))
         if center.shape != (robot.nq,):
             raise ShapeError(
                 f"--center has {center.size} values but the robot has "
@@ -359,15 +378,19 @@ def _trajectory(args, robot, default_center, span):
         return Spline(robot, sampled.times, sampled.sample(sampled.times).q)
     if kind == "quintic":
         duration = args.duration or args.t_final / 2.0
-        offset = np.minimum(_floats(args.offset, "--offset"), 0.4 * span)
+        offset = np.minimum(
+            _floats(args.offset, "--offset", size=robot.nv), 0.4 * span
+        )
         # Start below the centre so the motion stays inside the range.
         start = robot.integrate(center, -0.5 * offset)
         return Quintic(robot, start, offset=offset, duration=duration)
-    amplitude = np.minimum(_floats(args.amplitude, "--amplitude"), 0.4 * span)
+    amplitude = np.minimum(
+        _floats(args.amplitude, "--amplitude", size=robot.nv), 0.4 * span
+    )
     return Sinusoid(
         robot,
         amplitude,
-        _floats(args.frequency, "--frequency"),
+        _floats(args.frequency, "--frequency", size=robot.nv),
         center=center,
     )
 
@@ -406,29 +429,32 @@ def _toml():
     return tomllib
 
 
-def _controller(args, robot, trajectory):
-    import numpy as np
-
-    from ..controllers import CTSM, FIDC, IDC, CFPDPlus
+def _controller(args, robot, q_start):
+    """Build the chosen controller: defaults, then the file, then options."""
+    from ..controllers import controller_class
     from ..exceptions import GainError
 
-    kind = args.controller
-    gains = dict(DEFAULT_GAINS[kind])
-    if kind == "cfpd":
-        m = np.diag(robot.mass_matrix(trajectory(trajectory.t_start).q))
-        gains["Kp"], gains["Kd"] = 50.0 * m, 25.0 * m
+    cls = controller_class(args.controller)
+    gains = cls.default_gains_for(robot, q_start)
     given = _read_gains(args.gains) if args.gains else {}
-    for name in _GAIN_OPTIONS:
-        value = getattr(args, f"gain_{name}")
+    for name in cls.gain_names:
+        value = getattr(args, f"gain_{name}", None)
         if value is not None:
-            given[name] = _floats(value, f"--{name.lower()}")
-    valid = set(DEFAULT_GAINS[kind]) | ({"a2"} if "a1" in gains else set())
-    unknown = sorted(set(given) - valid)
+            given[name] = _floats(value, f"--{name.lower()}", GainError)
+    passed = sorted(
+        name
+        for name in vars(args)
+        if name.startswith("gain_")
+        and getattr(args, name) is not None
+        and name[5:] not in cls.gain_names
+    )
+    unknown = sorted(set(given) - set(cls.gain_names)) + [
+        n[5:] for n in passed
+    ]
     if unknown:
         raise GainError(
-            f"{', '.join(unknown)} not a gain of {kind}; its gains are "
-            f"{', '.join(sorted(valid))}"
+            f"{', '.join(unknown)} not a gain of {args.controller}; its "
+            f"gains are {', '.join(cls.gain_names)}"
         )
     gains.update(given)
-    cls = {"fidc": FIDC, "idc": IDC, "ctsm": CTSM, "cfpd": CFPDPlus}[kind]
     return cls(robot, **gains)

@@ -7,6 +7,17 @@ import numpy as np
 from ..exceptions import GainError
 
 
+def _floats(value, name) -> np.ndarray:
+    """Return ``value`` as a new float array (made read-only later)."""
+    try:
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GainError(
+            f"{name} must be a number, a list of numbers or a diagonal "
+            f"matrix; got {value!r}"
+        ) from None
+
+
 def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
     """Return a positive diagonal gain as its diagonal, shape (nv,).
 
@@ -21,7 +32,7 @@ def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
         GainError: If the shape is wrong, an off-diagonal entry is non-zero,
             or an entry is not a finite number > 0.
     """
-    arr = np.asarray(value, dtype=float)
+    arr = _floats(value, name)
     if arr.ndim == 0:
         arr = np.full(nv, float(arr))
     elif arr.ndim == 2:
@@ -50,6 +61,7 @@ def diagonal_gain(value, nv: int, name: str, where: str) -> np.ndarray:
             f"{name} must be positive definite diagonal: every entry a finite "
             f"number > 0 ({where}); got {name}[{i}]={float(arr[i])!r}"
         )
+    arr.flags.writeable = False  # controllers are immutable
     return arr
 
 
@@ -70,7 +82,7 @@ def exponent_in(
     Raises:
         GainError: If a value is outside (low, high) or the shape is wrong.
     """
-    arr = np.asarray(value, dtype=float)
+    arr = _floats(value, name)
     if nv:
         if arr.ndim == 0:
             arr = np.full(nv, float(arr))
@@ -96,4 +108,7 @@ def exponent_in(
             f"{name} must lie in the open interval ({low:g}, {high:g}) "
             f"({where}); got {shown}"
         )
-    return arr if nv else float(arr)
+    if not nv:
+        return float(arr)
+    arr.flags.writeable = False  # controllers are immutable
+    return arr

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-from numpy import copysign, fabs
 
+from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
 from .base import Controller
 
@@ -25,7 +25,8 @@ class CFPDPlus(Controller):
     :math:`M\ddot e + C\dot e + K_p\mathrm{Sig}(e)^{a_1}
     + K_d\mathrm{Sig}(\dot e)^{a_2} = 0` depends on :math:`M(q)`: it is not
     decoupled and not homogeneous, and finite-time stable by Su's
-    homogeneous-approximation argument.
+    homogeneous-approximation argument. A torque-level law, it overrides
+    :meth:`torques` itself.
 
     Args:
         robot: Nominal robot model.
@@ -41,6 +42,15 @@ class CFPDPlus(Controller):
     """
 
     finite_time = True
+    gain_names = ("Kp", "Kd", "a1", "a2")
+    cli_name = "cfpd"
+    label = "CFPD+"
+    default_gains = {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}
+    gain_help = (
+        "Kp=50 M_ii(q0), Kd=25 M_ii(q0), a1=0.5: CFPD+ is a torque-level\n"
+        "        PD, so the gains are scaled per joint by the diagonal of "
+        "M(q0)"
+    )
 
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""
@@ -53,23 +63,25 @@ class CFPDPlus(Controller):
             self.a2 = 2.0 * self.a1 / (1.0 + self.a1)
         else:
             self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
-        self._zero_v = np.zeros(nv)
-        # 0-d exponents for the hot path (see FIDC); fixed at construction.
-        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
 
-    def compute_torque(self, q, v, q_d, v_d, a_d):
-        """Return Eq. (19), shape (nv,)."""
-        model, data = self._model, self._data
-        e = self._position_error(q, q_d)
-        de = v - v_d
-        tau = pin.computeCoriolisMatrix(model, data, q, v) @ v_d
-        tau += pin.rnea(model, data, q, self._zero_v, a_d)
-        tau -= copysign(self.Kp * fabs(e) ** self._a1, e) + copysign(
-            self.Kd * fabs(de) ** self._a2, de
-        )
-        if self.robot._has_damping:
-            tau += self.robot.damping * v_d
-        return tau
+    @classmethod
+    def default_gains_for(cls, robot, q):
+        """Scale the default Kp, Kd per joint by the diagonal of M(q)."""
+        gains = dict(cls.default_gains)
+        m = np.diag(robot.mass_matrix(q))
+        gains["Kp"], gains["Kd"] = gains["Kp"] * m, gains["Kd"] * m
+        return gains
 
-    def _gains(self):
-        return {"Kp": self.Kp, "Kd": self.Kd, "a1": self.a1, "a2": self.a2}
+    def torques(self, q, v, q_d, v_d, a_d, state=None):
+        """Return Eq. (19), shape (N, nv)."""
+        robot = self.robot
+        model, data = robot.model, robot.data
+        e, de = self.errors(q, v, q_d, v_d)
+        # M a_d + g (+ D 0): the batched RNEA at zero velocity.
+        tau = robot._inverse_dynamics(q, np.zeros_like(v), a_d)
+        for i in range(q.shape[0]):
+            tau[i] += (
+                pin.computeCoriolisMatrix(model, data, q[i], v[i]) @ v_d[i]
+            )
+        tau += robot.damping * v_d
+        return tau - self.Kp * sig(e, self.a1) - self.Kd * sig(de, self.a2)

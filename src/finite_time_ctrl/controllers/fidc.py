@@ -5,17 +5,15 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import pinocchio as pin
-from numpy import copysign, fabs, power
 
-from .. import _fast
+from .._sig import sig
 from ._gains import diagonal_gain, exponent_in
-from .base import Controller
+from .base import InverseDynamicsController
 
 _WHERE = "Eq. (7) of [SuZheng2011]"
 
 
-class FIDC(Controller):
+class FIDC(InverseDynamicsController):
     r"""Finite-time inverse dynamics control, Eq. (7).
 
     .. math::
@@ -48,6 +46,10 @@ class FIDC(Controller):
     """
 
     finite_time = True
+    gain_names = ("Kp", "Kd", "a1", "a2")
+    cli_name = "fidc"
+    default_gains = {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}
+    gain_help = "Kp=50 Kd=25 a1=0.5 (a2 = 2 a1/(1+a1)), acceleration units"
 
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""
@@ -61,100 +63,23 @@ class FIDC(Controller):
             self.a2 = a2_theory
         else:
             self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
-            if not np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
-                warnings.warn(
-                    f"a2={self.a2!r} differs from 2*a1/(1+a1)="
-                    f"{a2_theory!r} ({_WHERE}): the error dynamics is not "
-                    "homogeneous and the finite-time proof of Theorem 1 no "
-                    "longer holds",
-                    UserWarning,
-                    stacklevel=2,
-                )
-        # The hot path reads the exponents as 0-d arrays: NumPy converts a
-        # Python float operand on every call, which costs half the power.
-        # Build a new controller to change them.
-        self._a1, self._a2 = np.array(self.a1), np.array(self.a2)
-        # The compiled path (_fast.kernels.fidc): |e| and |de| into one
-        # workspace, both powers in one NumPy call made from C (exponents
-        # per entry: the same bits as two calls with 0-d exponents), the
-        # rest in C, then the RNEA called back. NumPy's `x ** 0.5` with a
-        # 0-d exponent is sqrt, not pow: the kernel takes sqrt itself for
-        # an exponent of 0.5. One scratch buffer, [w | p | a_cmd].
-        self._bind_scratch()
-        self._exponents = np.repeat([self.a1, self.a2], nv)
-        self._sqrt_flags = int(self.a1 == 0.5) | 2 * int(self.a2 == 0.5)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
         else:
             self.finite_time = False
+            warnings.warn(
+                f"a2={self.a2!r} differs from 2*a1/(1+a1)={a2_theory!r} "
+                f"({_WHERE}): the error dynamics is not homogeneous and the "
+                "finite-time proof of Theorem 1 no longer holds",
+                UserWarning,
+                stacklevel=2,
+            )
 
-    def _bind_scratch(self):
-        """Make the compiled path's buffer [w | p | a_cmd] and its views."""
-        nv = self.robot.nv
-        self._scratch = np.empty(5 * nv)
-        self._w = self._scratch[: 2 * nv]
-        self._p = self._scratch[2 * nv : 4 * nv]
-        self._a_cmd = self._scratch[4 * nv :]
+    def acceleration(self, e, de, a_d):
+        r"""Return the commanded acceleration of Eq. (7), (..., nv).
 
-    def __getstate__(self):
-        """Pickle without the scratch buffer (rebuilt on unpickling)."""
-        state = self.__dict__.copy()
-        for name in ("_scratch", "_w", "_p", "_a_cmd"):
-            state.pop(name, None)
-        return state
-
-    def __setstate__(self, state):
-        """Restore a pickled FIDC; its views must view its own buffer."""
-        # Pickle and deepcopy copy views as separate arrays: the kernel
-        # would write into one buffer and NumPy's power into another.
-        self.__dict__.update(state)
-        self._bind_scratch()
-
-    def compute_torque(self, q, v, q_d, v_d, a_d):
-        """Return Eq. (7) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        # The hot path of every rollout: each NumPy call on a short vector
-        # costs about as much as the RNEA itself, so the feedback is written
-        # with as few of them as possible. Kp > 0, hence
-        # Kp Sig(e)^a1 = copysign(Kp |e|^a1, e), Eq. (6).
-        kernels = _fast.kernels
-        if kernels is not None and self._euclidean:
-            robot = self.robot
-            try:
-                return kernels.fidc(
-                    power,
-                    q,
-                    q_d,
-                    v,
-                    v_d,
-                    a_d,
-                    self.Kp,
-                    self.Kd,
-                    self._scratch,
-                    self._w,
-                    self._p,
-                    self._a_cmd,
-                    self._exponents,
-                    self._sqrt_flags,
-                    pin.rnea,
-                    self._model,
-                    self._data,
-                    robot.damping if robot._has_damping else None,
-                )
-            except _fast.KERNEL_INPUT_ERRORS:
-                pass
-        a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        return self._rnea_torque(q, v, a_cmd)
-
-    def _feedback(self, q, v, q_d, v_d, a_d):
-        """Return the commanded acceleration of Eq. (7) with NumPy."""
-        e = self._position_error(q, q_d)
-        de = v - v_d
-        return (
-            a_d
-            - copysign(self.Kp * fabs(e) ** self._a1, e)
-            - copysign(self.Kd * fabs(de) ** self._a2, de)
-        )
-
-    def _gains(self):
-        return {"Kp": self.Kp, "Kd": self.Kd, "a1": self.a1, "a2": self.a2}
+        .. math:: \ddot q_d - K_p \mathrm{Sig}(e)^{a_1}
+                  - K_d \mathrm{Sig}(\dot e)^{a_2}
+        """
+        return a_d - self.Kp * sig(e, self.a1) - self.Kd * sig(de, self.a2)

@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from .. import _fast
 from ._gains import diagonal_gain
-from .base import Controller
+from .base import InverseDynamicsController
 
 _WHERE = "Eq. (17) of [SuZheng2011]"
 
 
-class IDC(Controller):
+class IDC(InverseDynamicsController):
     r"""Spong–Ortega inverse dynamics control, Eq. (17).
 
     .. math::
@@ -35,31 +32,17 @@ class IDC(Controller):
     homogeneity_degree = 0.0
     homogeneity_weights = (1.0, 1.0)
     finite_time = False
+    gain_names = ("Kp", "Kd")
+    cli_name = "idc"
+    default_gains = {"Kp": 50.0, "Kd": 25.0}
+    gain_help = "Kp=50 Kd=25, acceleration units"
 
     def __init__(self, robot, *, Kp, Kd):
         """Validate the gains (see the class docstring)."""
         super().__init__(robot)
         self.Kp = diagonal_gain(Kp, robot.nv, "Kp", _WHERE)
         self.Kd = diagonal_gain(Kd, robot.nv, "Kd", _WHERE)
-        self._a_cmd = np.empty(robot.nv)  # the compiled path's output
 
-    def compute_torque(self, q, v, q_d, v_d, a_d):
-        """Return Eq. (17) as ``rnea(q, v, a_cmd) + D v``, shape (nv,)."""
-        kernels = _fast.kernels
-        if kernels is not None and self._euclidean:
-            try:
-                a_cmd = self._a_cmd
-                kernels.idc(q, q_d, v, v_d, a_d, self.Kp, self.Kd, a_cmd)
-            except _fast.KERNEL_INPUT_ERRORS:
-                a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        else:
-            a_cmd = self._feedback(q, v, q_d, v_d, a_d)
-        return self._rnea_torque(q, v, a_cmd)
-
-    def _feedback(self, q, v, q_d, v_d, a_d):
-        """Return the commanded acceleration of Eq. (17) with NumPy."""
-        e = self._position_error(q, q_d)
-        return a_d - self.Kp * e - self.Kd * (v - v_d)
-
-    def _gains(self):
-        return {"Kp": self.Kp, "Kd": self.Kd}
+    def acceleration(self, e, de, a_d):
+        r"""Return :math:`\ddot q_d - K_p e - K_d \dot e`, Eq. (17)."""
+        return a_d - self.Kp * e - self.Kd * de

@@ -98,9 +98,9 @@ def test_paper_html_writes_one_page_per_controller_and_all(
     full = paper.paper_rollouts
     calls = []
 
-    def short():
+    def short(**kwargs):
         calls.append(1)
-        return full(t_final=0.2)
+        return full(t_final=0.2, **kwargs)
 
     monkeypatch.setattr(paper, "paper_rollouts", short)
     html_dir = tmp_path / "html"

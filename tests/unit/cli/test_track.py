@@ -9,6 +9,7 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
+from finite_time_ctrl.report import rounded
 
 
 def test_track_panda_converges_and_writes_its_outputs(tmp_path, capsys):
@@ -41,7 +42,7 @@ def test_track_panda_converges_and_writes_its_outputs(tmp_path, capsys):
     joints = report["controllers"]["FIDC"]["joints"]
     # Same per-joint layout as ftc paper: metrics.joint_metrics.
     rollout = ftc.Rollout.load(out / "rollout.npz")
-    assert joints == json.loads(json.dumps(ftc.metrics.joint_metrics(rollout)))
+    assert joints == rounded(ftc.metrics.joint_metrics(rollout))
     assert len(joints) == 8
     # Converged from the 0.1 rad (fingers: 0.25 of their range) offset.
     assert max(j["final_abs_e"] for j in joints) < 1e-5

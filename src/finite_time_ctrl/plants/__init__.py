@@ -1,0 +1,11 @@
+"""Plants: what the loop simulates, behind one protocol.
+
+:class:`Plant` states what the loop needs; :class:`PinocchioPlant` is the
+default (a :class:`~finite_time_ctrl.Robot` wrapped by ``simulate``); a
+class of your own with ``nq``, ``nv`` and ``step`` fits the same slot.
+"""
+
+from .base import Plant
+from .pinocchio_plant import MAX_SUBSTEPS, PinocchioPlant
+
+__all__ = ["MAX_SUBSTEPS", "Plant", "PinocchioPlant"]

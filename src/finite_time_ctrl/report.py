@@ -1,0 +1,125 @@
+"""The ``metrics.json`` document: per-joint figures, units, provenance.
+
+Written by ``ftc paper`` and ``ftc track``. It says what it is: the units
+of every figure, the settings that produced the rollouts (robot,
+controllers and gains, dt, substeps, integrator, trajectory, initial
+state) and the versions of the library, Pinocchio and NumPy. Floats are
+rounded to 12 significant digits, the precision they carry (a settling
+time of 1505 periods of 1 ms is written 1.505, not 1.5050000000000001).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import metrics
+from ._version import __version__
+
+#: Format of the document; 2 added units, settings and versions.
+FORMAT = 2
+
+#: Unit of each per-joint figure (prismatic joints: m for rad, N for N m).
+UNITS = {
+    "tau0": "N m",
+    "peak_abs_tau": "N m",
+    "t_peak_abs_tau": "s",
+    "settling_time": "s (tolerances in rad)",
+    "final_abs_e": "rad",
+    "final_abs_de": "rad/s",
+    "rms_e": "rad",
+    "tau_rms_second_difference": "N m",
+    "saturation_fraction": "1",
+}
+
+_DIGITS = 12
+
+
+def metrics_document(rollouts: dict, controllers: dict | None = None):
+    """Return the ``metrics.json`` document of a set of rollouts.
+
+    Args:
+        rollouts: Rollouts keyed by controller label, simulated with the
+            same settings (the settings are read from the first).
+        controllers: The controllers by the same keys, for their gains;
+            optional.
+
+    Returns:
+        A JSON-ready dict: ``format``, ``units``, ``versions``,
+        ``settings`` and ``controllers`` (per label: ``joints``, the
+        per-joint figures of :func:`~finite_time_ctrl.metrics.joint_metrics`,
+        ``joint_names``, ``success``, ``status``, ``message``,
+        ``controller`` and ``gains``).
+    """
+    import pinocchio as pin
+
+    first = next(iter(rollouts.values()))
+    s = first.settings
+    settings = {
+        key: s.get(key)
+        for key in (
+            "plant",
+            "dt",
+            "t_final",
+            "substeps",
+            "integrator",
+            "saturate",
+            "trajectory",
+            "q0",
+            "v0",
+        )
+    }
+    entries = {}
+    for name, ro in rollouts.items():
+        entry = {
+            "joints": metrics.joint_metrics(ro),
+            "joint_names": ro.settings.get("joint_names"),
+            "success": ro.success,
+            "status": ro.status,
+            "message": ro.message,
+            "controller": ro.settings.get("controller_repr"),
+        }
+        if controllers is not None and name in controllers:
+            entry["gains"] = controllers[name].gains
+        entries[name] = entry
+    return rounded(
+        {
+            "format": FORMAT,
+            "units": UNITS,
+            "versions": {
+                "finite_time_ctrl": __version__,
+                "pinocchio": pin.__version__,
+                "numpy": np.__version__,
+            },
+            "settings": settings,
+            "controllers": entries,
+        }
+    )
+
+
+def rounded(obj, digits: int = _DIGITS):
+    """Return ``obj`` with floats rounded to ``digits`` significant digits.
+
+    Arrays become lists; dicts, lists and tuples are walked.
+
+    Raises:
+        ValueError: If a float is not finite (JSON has no NaN or inf; a
+            result with one is not reported as a number).
+    """
+    if isinstance(obj, dict):
+        return {str(k): rounded(v, digits) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [rounded(v, digits) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return rounded(obj.tolist(), digits)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        if not math.isfinite(x):
+            raise ValueError(f"a non-finite number in a report: {x!r}")
+        return float(f"{x:.{digits}g}")
+    return obj
