@@ -223,13 +223,45 @@ def _gzip_b64(data: bytes) -> str:
     return base64.b64encode(gzip.compress(data, 9, mtime=0)).decode("ascii")
 
 
+#: What JSON may not hold verbatim inside ``<script>``: ``<`` and ``>``
+#: (``</script>`` ends the element, ``<!--`` changes how the HTML parser
+#: reads the rest of it), ``&``, and U+2028/U+2029 (line terminators in
+#: older JavaScript engines). Each becomes its ``\\uXXXX`` escape, which
+#: JSON and JavaScript both read back as the same character.
+_SCRIPT_UNSAFE = {
+    "<": "\\u003c",
+    ">": "\\u003e",
+    "&": "\\u0026",
+    "\u2028": "\\u2028",
+    "\u2029": "\\u2029",
+}
+
+
+def script_json(value) -> str:
+    """Return ``value`` as JSON safe to embed in an HTML ``<script>``.
+
+    The result is valid JSON and a JavaScript expression with the same
+    value; it contains no ``<``, ``>`` or ``&`` and no U+2028/U+2029, so
+    no string in ``value`` can close the script element or start markup.
+
+    Args:
+        value: A JSON-able value.
+    """
+    text = json.dumps(value)
+    for char, escape in _SCRIPT_UNSAFE.items():
+        text = text.replace(char, escape)
+    return text
+
+
 def render_page(commands: list[bytes], info: dict, title: str) -> str:
     """Return the HTML of a page that replays ``commands`` on load.
 
     Args:
         commands: Packed meshcat commands, in order.
-        info: JSON-able facts exposed to scripts as ``window.ftcInfo``.
-        title: The page title and caption.
+        info: JSON-able facts exposed to scripts as ``window.ftcInfo``;
+            embedded with :func:`script_json`.
+        title: The page title and caption, HTML-escaped here (pass plain
+            text, not markup).
     """
     scene = b"".join(struct.pack("<I", len(c)) + c for c in commands)
     caption = _html.escape(title)
@@ -251,7 +283,7 @@ def render_page(commands: list[bytes], info: dict, title: str) -> str:
         caption=caption,
         legend=legend,
         keys=" · ".join(keys),
-        info=json.dumps(info),
+        info=script_json(info),
         client=_gzip_b64(_CLIENT.read_bytes()),
         scene=_gzip_b64(scene),
     )
