@@ -23,6 +23,7 @@ from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
 from .robot import Robot
 from .validation import (
+    check_mesh_paths,
     check_model,
     check_urdf,
     parse_urdf_xml,
@@ -69,7 +70,9 @@ def load_robot(
         RobotNotFoundError: If the name is unknown (the message lists the
             close matches) or the file is missing.
         ModelError: If the file is malformed, fails a physics check, has a
-            floating base, or a locked joint is unknown.
+            floating base, names a mesh outside its package or its own
+            directory (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
+            or a locked joint is unknown.
         ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
             shape.
     """
@@ -144,7 +147,7 @@ def _resolve(name_or_path):
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
     import yourdfpy
 
-    parse_urdf_xml(path)
+    check_mesh_paths(path, package_dirs, parse_urdf_xml(path))
     try:
         with _captured_stderr():
             urdf = yourdfpy.URDF.load(

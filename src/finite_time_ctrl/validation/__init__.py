@@ -7,7 +7,8 @@ link without ``<inertial>`` (a singular :math:`M(q)`, NaN from ABA), and
 silently drops an ``<inertial>`` whose mass is not a number. The checks
 here run on the XML (:func:`check_urdf`) and on the Pinocchio model
 (:func:`check_model`); each failure names the link or joint, the rule and
-the value received. The rules and their tolerances are listed in
+the value received. Mesh files must stay inside the trees the URDF was
+given (:func:`check_mesh_paths`). The rules and their tolerances are listed in
 ``docs/robots.md``.
 """
 
@@ -19,6 +20,7 @@ from ._rules import (
     N_MASS_MATRIX_SAMPLES,
     inertia_violation,
 )
+from .meshes import check_geometry_paths, check_mesh_paths
 from .model import check_model, refuse_floating_base
 from .urdf import check_urdf, parse_urdf_xml
 
@@ -28,6 +30,8 @@ __all__ = [
     "JOINT_TYPES",
     "MASS_MATRIX_REL_TOL",
     "N_MASS_MATRIX_SAMPLES",
+    "check_geometry_paths",
+    "check_mesh_paths",
     "check_model",
     "check_urdf",
     "inertia_violation",

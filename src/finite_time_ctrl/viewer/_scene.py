@@ -19,6 +19,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ..exceptions import ModelError, SettingError, ShapeError
 from ..robot import Robot
+from ..validation import check_geometry_paths, check_mesh_paths
 
 #: RGBA of the translucent ghost drawn at the desired configuration.
 GHOST_RGBA = (0.92, 0.92, 0.98, 0.35)
@@ -80,8 +81,13 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
 def visual_model(robot: Robot) -> pin.GeometryModel:
     """Build the visual geometry of ``robot`` from its URDF.
 
+    Meshes are read only from inside the trees the URDF may use
+    (:func:`~finite_time_ctrl.validation.check_mesh_paths`), also for a
+    :class:`Robot` built directly rather than by ``load_robot``.
+
     Raises:
-        ModelError: If the robot has no URDF or its meshes cannot be found.
+        ModelError: If the robot has no URDF, its meshes cannot be found,
+            or a mesh resolves outside its package or the URDF's directory.
     """
     if robot.urdf_path is None:
         raise ModelError(
@@ -89,8 +95,9 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
             "there is no geometry to draw; build it with load_robot(path) "
             "or Robot(model, urdf_path=..., package_dirs=...)"
         )
+    check_mesh_paths(robot.urdf_path, robot.package_dirs)
     try:
-        return pin.buildGeomFromUrdf(
+        gm = pin.buildGeomFromUrdf(
             robot.model,
             str(robot.urdf_path),
             pin.GeometryType.VISUAL,
@@ -102,6 +109,8 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
             "pass the directories holding package:// meshes as "
             "package_dirs"
         ) from err
+    check_geometry_paths(robot.urdf_path, robot.package_dirs, gm)
+    return gm
 
 
 def default_ee_frame(robot: Robot) -> str:
