@@ -24,24 +24,58 @@ def cubic_moments(t, y, start_velocity=None, end_velocity=None):
     K = len(t)
     h = np.diff(t)
     slope = np.diff(y, axis=0) / h[:, None]
-    A = np.zeros((K, K))
-    b = np.zeros_like(y)
-    for k in range(1, K - 1):
-        A[k, k - 1] = h[k - 1]
-        A[k, k] = 2.0 * (h[k - 1] + h[k])
-        A[k, k + 1] = h[k]
-        b[k] = 6.0 * (slope[k] - slope[k - 1])
+    # The tridiagonal system: sub[k] m[k-1] + diag[k] m[k] + sup[k] m[k+1]
+    # = rhs[k]; sub[0] and sup[-1] are unused.
+    sub = np.zeros(K)
+    diag = np.empty(K)
+    sup = np.zeros(K)
+    rhs = np.zeros_like(y, dtype=float)
+    sub[1:-1], sup[1:-1] = h[:-1], h[1:]
+    diag[1:-1] = 2.0 * (h[:-1] + h[1:])
+    rhs[1:-1] = 6.0 * (slope[1:] - slope[:-1])
     if start_velocity is None:
-        A[0, 0] = 1.0
+        diag[0] = 1.0
     else:
-        A[0, 0], A[0, 1] = 2.0 * h[0], h[0]
-        b[0] = 6.0 * (slope[0] - start_velocity)
+        diag[0], sup[0] = 2.0 * h[0], h[0]
+        rhs[0] = 6.0 * (slope[0] - start_velocity)
     if end_velocity is None:
-        A[-1, -1] = 1.0
+        diag[-1] = 1.0
     else:
-        A[-1, -2], A[-1, -1] = h[-1], 2.0 * h[-1]
-        b[-1] = 6.0 * (end_velocity - slope[-1])
-    return np.linalg.solve(A, b)
+        sub[-1], diag[-1] = h[-1], 2.0 * h[-1]
+        rhs[-1] = 6.0 * (end_velocity - slope[-1])
+    return solve_tridiagonal(sub, diag, sup, rhs)
+
+
+def solve_tridiagonal(sub, diag, sup, rhs):
+    r"""Solve a tridiagonal system by the Thomas algorithm, in O(K).
+
+    Row ``k`` reads ``sub[k] x[k-1] + diag[k] x[k] + sup[k] x[k+1] =
+    rhs[k]``. Without pivoting this is stable for a diagonally dominant
+    matrix, which the spline's is: each interior row has
+    :math:`2(h_{k-1} + h_k) > h_{k-1} + h_k`, a clamped end
+    :math:`2h > h`, a natural end a unit row.
+
+    Args:
+        sub: Sub-diagonal, shape (K,); ``sub[0]`` is ignored.
+        diag: Diagonal, shape (K,).
+        sup: Super-diagonal, shape (K,); ``sup[-1]`` is ignored.
+        rhs: Right-hand sides, shape (K, n).
+
+    Returns:
+        The solution, shape (K, n).
+    """
+    K = len(diag)
+    c = np.empty(K)  # the eliminated super-diagonal
+    x = np.array(rhs, dtype=float)
+    c[0] = sup[0] / diag[0]
+    x[0] /= diag[0]
+    for k in range(1, K):
+        pivot = diag[k] - sub[k] * c[k - 1]
+        c[k] = sup[k] / pivot if k < K - 1 else 0.0
+        x[k] = (x[k] - sub[k] * x[k - 1]) / pivot
+    for k in range(K - 2, -1, -1):
+        x[k] -= c[k] * x[k + 1]
+    return x
 
 
 def cubic_evaluate(t, y, m, ts):

@@ -8,10 +8,17 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._npz import NpzArchive, check_real
 from ..exceptions import ShapeError, TrajectoryError
 from ._cubic import cubic_evaluate, cubic_moments
 from ._offset import OffsetTrajectory, offsets_between
 from .spline import check_samples
+
+#: Largest trajectory file read by :meth:`SampledTrajectory.from_file`
+#: [bytes]: for a CSV its size on disk, for a ``.npz`` the size of its
+#: arrays once read. 64 MiB is about 1.7 million samples of a 2-joint arm
+#: as CSV; raise it with ``max_bytes=``.
+MAX_FILE_BYTES = 64 * 2**20
 
 
 class SampledTrajectory(OffsetTrajectory):
@@ -67,30 +74,44 @@ class SampledTrajectory(OffsetTrajectory):
         self.source = None
 
     @classmethod
-    def from_file(cls, robot, path) -> SampledTrajectory:
+    def from_file(
+        cls, robot, path, *, max_bytes: int = MAX_FILE_BYTES
+    ) -> SampledTrajectory:
         """Read samples from a CSV or ``.npz`` file.
 
-        A CSV has one sample per line, ``t, q_1, ..., q_n`` (n = nq, or nv
-        joint angles); an optional first line of column names (no number
-        in it), blank lines and lines starting with ``#`` are skipped. A
-        ``.npz`` holds arrays ``t`` (N,) and ``q`` (N, n).
+        A CSV is UTF-8 text with one sample per line, ``t, q_1, ..., q_n``
+        (n = nq, or nv joint angles); an optional first line of column
+        names (no number in it), blank lines and lines starting with ``#``
+        are skipped. A ``.npz`` holds real arrays ``t`` (N,) and ``q``
+        (N, n), read only after their headers are checked.
 
         Args:
             robot: The robot.
             path: The file.
+            max_bytes: Largest file accepted [bytes]: a CSV's size, or the
+                size of a ``.npz``'s arrays once read; default
+                :data:`MAX_FILE_BYTES`.
 
         Raises:
             FileNotFoundError: If the file does not exist.
-            TrajectoryError: If a line or array is malformed; the message
-                gives the file and line.
+            TrajectoryError: If the file is larger than ``max_bytes``, is
+                not UTF-8 text or not a ``.npz``, or a line or array is
+                malformed; the message gives the file and line.
             ShapeError: If ``q`` has the wrong number of columns.
         """
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"trajectory file not found: {path}")
         if path.suffix.lower() == ".npz":
-            t, q, lines = _read_npz(path)
+            t, q, lines = _read_npz(path, max_bytes)
         else:
+            size = path.stat().st_size
+            if size > max_bytes:
+                raise TrajectoryError(
+                    f"{path}: the file has {size} bytes, more than the "
+                    f"limit of {max_bytes} bytes; pass max_bytes= to read "
+                    "it, or decimate the samples"
+                )
             t, q, lines = _read_csv(path, {robot.nq, robot.nv})
         try:
             traj = cls(robot, t, q, _lines=lines)
@@ -110,19 +131,31 @@ class SampledTrajectory(OffsetTrajectory):
         )
 
 
-def _read_npz(path):
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            missing = [k for k in ("t", "q") if k not in data.files]
-            if missing:
-                raise TrajectoryError(
-                    f"{path}: a trajectory .npz needs arrays t and q; "
-                    f"missing {', '.join(missing)} (has "
-                    f"{', '.join(data.files) or 'none'})"
-                )
-            t, q = np.asarray(data["t"], float), np.asarray(data["q"], float)
-    except (ValueError, OSError) as err:
-        raise TrajectoryError(f"{path}: not a readable .npz: {err}") from None
+def _read_npz(path, max_bytes):
+    with NpzArchive(path, TrajectoryError, "trajectory .npz") as archive:
+        missing = [k for k in ("t", "q") if k not in archive.names]
+        if missing:
+            raise TrajectoryError(
+                f"{path}: a trajectory .npz needs arrays t and q; missing "
+                f"{', '.join(missing)} (has "
+                f"{', '.join(archive.names) or 'none'})"
+            )
+        t, q = archive.header("t"), archive.header("q")
+        for header in (t, q):
+            check_real(archive, header, kinds="iuf")
+        if len(t.shape) != 1 or len(q.shape) not in (1, 2):
+            raise TrajectoryError(
+                f"{path}: t must have shape (N,) and q shape (N, n); got "
+                f"{t.shape} and {q.shape}"
+            )
+        if t.nbytes + q.nbytes > max_bytes:
+            raise TrajectoryError(
+                f"{path}: its arrays t {t.shape} and q {q.shape} take "
+                f"{t.nbytes + q.nbytes} bytes, more than the limit of "
+                f"{max_bytes} bytes; pass max_bytes= to read them"
+            )
+        t = np.asarray(archive.read(t), dtype=float)
+        q = np.asarray(archive.read(q), dtype=float)
     if q.ndim == 1:
         q = q[:, None]
     return t, q, None
@@ -130,47 +163,63 @@ def _read_npz(path):
 
 def _read_csv(path, widths):
     rows, lines = [], []
-    header_seen = False
-    with open(path, newline="", encoding="utf-8") as handle:
-        for number, row in enumerate(csv.reader(handle), start=1):
-            cells = [c.strip() for c in row]
-            if not cells or not any(cells) or cells[0].startswith("#"):
-                continue
-            try:
-                values = [float(c) for c in cells]
-            except ValueError:
-                # A header is the first line, with no number in it.
-                if (
-                    not rows
-                    and not header_seen
-                    and not any(_is_float(c) for c in cells)
-                ):
-                    header_seen = True
-                    continue
-                bad = next(c for c in cells if not _is_float(c))
-                raise TrajectoryError(
-                    f"{path} line {number}: {bad!r} is not a number"
-                ) from None
-            n = len(values) - 1
-            if n not in widths:
-                want = " or ".join(str(w) for w in sorted(widths))
-                raise TrajectoryError(
-                    f"{path} line {number}: {len(values)} columns; expected "
-                    f"t then {want} joint values"
-                )
-            if rows and n != len(rows[0]) - 1:
-                raise TrajectoryError(
-                    f"{path} line {number}: {len(values)} columns, but the "
-                    f"first sample has {len(rows[0])}"
-                )
-            rows.append(values)
-            lines.append(number)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as handle:
+            _parse_csv(path, handle, widths, rows, lines)
+    except UnicodeDecodeError as err:
+        raise TrajectoryError(
+            f"{path}: not UTF-8 text (byte {err.start}: {err.reason}); a "
+            "trajectory CSV is UTF-8 text, one sample 't, q_1, ..., q_n' "
+            "per line"
+        ) from None
+    except csv.Error as err:
+        raise TrajectoryError(
+            f"{path}: not a CSV file ({err}); expected one sample "
+            "'t, q_1, ..., q_n' per line"
+        ) from None
     if len(rows) < 2:
         raise TrajectoryError(
             f"{path}: needs at least 2 samples; found {len(rows)}"
         )
     data = np.array(rows)
     return data[:, 0], data[:, 1:], lines
+
+
+def _parse_csv(path, handle, widths, rows, lines):
+    header_seen = False
+    for number, row in enumerate(csv.reader(handle), start=1):
+        cells = [c.strip() for c in row]
+        if not cells or not any(cells) or cells[0].startswith("#"):
+            continue
+        try:
+            values = [float(c) for c in cells]
+        except ValueError:
+            # A header is the first line, with no number in it.
+            if (
+                not rows
+                and not header_seen
+                and not any(_is_float(c) for c in cells)
+            ):
+                header_seen = True
+                continue
+            bad = next(c for c in cells if not _is_float(c))
+            raise TrajectoryError(
+                f"{path} line {number}: {bad!r} is not a number"
+            ) from None
+        n = len(values) - 1
+        if n not in widths:
+            want = " or ".join(str(w) for w in sorted(widths))
+            raise TrajectoryError(
+                f"{path} line {number}: {len(values)} columns; expected "
+                f"t then {want} joint values"
+            )
+        if rows and n != len(rows[0]) - 1:
+            raise TrajectoryError(
+                f"{path} line {number}: {len(values)} columns, but the "
+                f"first sample has {len(rows[0])}"
+            )
+        rows.append(values)
+        lines.append(number)
 
 
 def _is_float(text):
