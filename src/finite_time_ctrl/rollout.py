@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .exceptions import RolloutFileError
-
 #: What to try when the plant diverges.
 DIVERGENCE_REMEDY = (
     "reduce dt or raise substeps, lower the gains, or check the model's "
@@ -110,35 +108,35 @@ class Rollout:
         return path
 
     @classmethod
-    def load(cls, path) -> Rollout:
+    def load(cls, path, *, max_bytes: int | None = None) -> Rollout:
         """Read a rollout written by :meth:`save`.
+
+        Nothing is inflated before it is checked: the metadata first, then
+        each array's declared shape and dtype (from its ``.npy`` header),
+        which must be real numbers, agree with each other and with the
+        settings (at most ``t_final / dt + 1`` samples when both are
+        given), and fit in ``max_bytes``.
 
         Args:
             path: A ``.npz`` file.
+            max_bytes: Largest total size of the arrays once read [bytes];
+                default ``MAX_ROLLOUT_BYTES`` of
+                :mod:`finite_time_ctrl._rollout_file` (2 GiB).
 
         Raises:
             FileNotFoundError: If the file does not exist.
-            RolloutFileError: If the file is not a rollout.
+            RolloutFileError: If the file is not a rollout (not a zip,
+                truncated, missing arrays or metadata keys, metadata of
+                the wrong types or nested too deeply, complex or object
+                arrays, shapes the metadata does not explain, above
+                ``max_bytes``); the message names the file and what was
+                expected.
         """
-        path = Path(path)
-        with np.load(path, allow_pickle=False) as data:
-            missing = [n for n in (*_ARRAYS, "meta") if n not in data.files]
-            if missing:
-                raise RolloutFileError(
-                    f"{path} is not a finite_time_ctrl rollout: it lacks "
-                    f"{', '.join(missing)}"
-                )
-            meta = json.loads(str(data["meta"]))
-            arrays = {name: data[name] for name in _ARRAYS}
-            if "saturated" in data.files:
-                arrays["saturated"] = data["saturated"]
-        return cls(
-            **arrays,
-            settings=meta["settings"],
-            success=bool(meta["success"]),
-            status=int(meta["status"]),
-            message=str(meta["message"]),
-        )
+        from ._rollout_file import MAX_ROLLOUT_BYTES, read_rollout
+
+        if max_bytes is None:
+            max_bytes = MAX_ROLLOUT_BYTES
+        return cls(**read_rollout(path, _ARRAYS, max_bytes))
 
     def __repr__(self) -> str:
         """Summarise the rollout."""
