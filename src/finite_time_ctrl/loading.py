@@ -23,6 +23,7 @@ from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
 from .robot import Robot
 from .validation import (
+    check_inertias_match,
     check_mesh_paths,
     check_model,
     check_urdf,
@@ -147,7 +148,8 @@ def _resolve(name_or_path):
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
     import yourdfpy
 
-    check_mesh_paths(path, package_dirs, parse_urdf_xml(path))
+    root = parse_urdf_xml(path)
+    check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
             urdf = yourdfpy.URDF.load(
@@ -172,6 +174,7 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         # The log is complete only once stderr is restored.
         detail = _first_error(log) or str(failure)
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
+    check_inertias_match(path, root, model)
     return model
 
 

@@ -20,17 +20,20 @@ from ._rules import (
     N_MASS_MATRIX_SAMPLES,
     inertia_violation,
 )
+from .fidelity import FIDELITY_REL_TOL, check_inertias_match
 from .meshes import check_geometry_paths, check_mesh_paths
 from .model import check_model, refuse_floating_base
 from .urdf import check_urdf, parse_urdf_xml
 
 __all__ = [
     "AXIS_NORM_TOL",
+    "FIDELITY_REL_TOL",
     "INERTIA_REL_TOL",
     "JOINT_TYPES",
     "MASS_MATRIX_REL_TOL",
     "N_MASS_MATRIX_SAMPLES",
     "check_geometry_paths",
+    "check_inertias_match",
     "check_mesh_paths",
     "check_model",
     "check_urdf",

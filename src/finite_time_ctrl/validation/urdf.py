@@ -82,12 +82,19 @@ def _check_numbers(owner, el):
             continue
         parts = text.split()
         try:
-            [float(x) for x in parts]
+            values = [float(x) for x in parts]
         except ValueError:
-            parts = []
+            parts = values = []
         if len(parts) != 3:
             raise ModelError(
                 f"{owner}: <{el.tag} {attr}={text!r}> must be three numbers"
+            )
+        if not all(math.isfinite(x) for x in values):
+            # Pinocchio would drop the <inertial> or place the joint at
+            # NaN; later checks would then blame a massless link.
+            raise ModelError(
+                f"{owner}: <{el.tag} {attr}={text!r}> must be three finite "
+                f"numbers; got a NaN or infinite value"
             )
 
 
@@ -175,8 +182,8 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     satisfy the triangle inequality (to :data:`INERTIA_REL_TOL`); a link
     with zero mass has zero inertia; joint axes of moving joints are unit
     vectors (to :data:`AXIS_NORM_TOL`); limits are finite where given,
-    ``lower <= upper``, effort and velocity >= 0; mimic joints name an
-    existing joint.
+    ``lower <= upper``, effort and velocity >= 0; ``<dynamics>`` damping
+    and friction are finite and >= 0; mimic joints name an existing joint.
 
     Args:
         path: The file, for messages.
@@ -207,6 +214,8 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
         limit = joint.limit
         if limit is not None:
             _check_limit(where, joint.type, limit, strict)
+        if joint.dynamics is not None:
+            _check_dynamics(where, joint.dynamics, strict)
         if joint.mimic is not None and joint.mimic.joint not in joints:
             raise ModelError(
                 f"{where} mimics {joint.mimic.joint!r}, which is not a joint "
@@ -236,6 +245,26 @@ def _check_axis(where, axis, strict):
             f"axis must be a unit vector (|norm - 1| <= {AXIS_NORM_TOL:g})",
             strict,
         )
+
+
+def _check_dynamics(where, dynamics, strict):
+    for key in ("damping", "friction"):
+        val = getattr(dynamics, key, None)
+        if val is None:
+            continue
+        val = float(val)  # yourdfpy keeps the text; the XML check parsed it
+        if not math.isfinite(val):
+            raise ModelError(
+                f"{where} has <dynamics {key}={val!r}>; it must be a finite "
+                f"number >= 0"
+            )
+        if val < 0:
+            _report(
+                f"{where} has <dynamics {key}={val!r}>; it must be >= 0 "
+                f"(a negative {key} injects energy instead of dissipating "
+                f"it)",
+                strict,
+            )
 
 
 def _check_limit(where, jtype, limit, strict):
