@@ -32,6 +32,11 @@ from .validation import (
 )
 
 _MIMIC = "JointModelMimic"
+#: Most velocity coordinates ``load_robot`` accepts (raise it with
+#: ``max_nv=``). Pinocchio 4.1's ``Model.createData()`` allocates about
+#: 64 nv^3 bytes for a serial chain: 0.5 GB and 0.25 s at nv = 200, 8 GB
+#: and over 20 s at nv = 500, and the robot and its checks each need one.
+MAX_NV = 200
 
 
 def load_robot(
@@ -42,6 +47,7 @@ def load_robot(
     q_locked=None,
     viscous_friction=None,
     strict: bool = True,
+    max_nv: int = MAX_NV,
 ) -> Robot:
     """Load and check a fixed-base robot.
 
@@ -63,6 +69,8 @@ def load_robot(
         strict: If True a failed physics check raises; if False it warns
             (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
             model is used anyway. Malformed files always raise.
+        max_nv: Most velocity coordinates accepted, after locking joints;
+            default :data:`MAX_NV`.
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
@@ -70,7 +78,8 @@ def load_robot(
     Raises:
         RobotNotFoundError: If the name is unknown (the message lists the
             close matches) or the file is missing.
-        ModelError: If the file is malformed, fails a physics check, has a
+        ModelError: If the model has more than ``max_nv`` velocity
+            coordinates, the file is malformed, fails a physics check, has a
             floating base, names a mesh outside its package or its own
             directory (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
             or a locked joint is unknown.
@@ -94,6 +103,7 @@ def load_robot(
         model = _lock(model, locked_joints, q_locked)
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
+    _check_size(model, max_nv)
     check_model(model, strict=strict)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
@@ -127,6 +137,18 @@ def load_robot(
             "strict": strict,
         }
     return robot
+
+
+def _check_size(model: pin.Model, max_nv: int) -> None:
+    """Refuse a model whose Pinocchio ``Data`` would not fit in memory."""
+    if model.nv > max_nv:
+        estimate = 64 * model.nv**3 / 1e9
+        raise ModelError(
+            f"the model has nv={model.nv} velocity coordinates, more than "
+            f"max_nv={max_nv}: Pinocchio's Data for it takes about 64 nv^3 "
+            f"bytes ({estimate:.3g} GB); lock joints (locked_joints=) or "
+            f"pass a larger max_nv="
+        )
 
 
 def _resolve(name_or_path):

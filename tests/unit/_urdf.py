@@ -66,3 +66,28 @@ def write(tmp_path: Path, text: str, name="arm.urdf") -> Path:
     path = tmp_path / name
     path.write_text(text)
     return path
+
+
+def chain_urdf(n: int) -> str:
+    """Return the URDF text of an n-link revolute chain (0.1 kg links)."""
+    parts = [
+        '<?xml version="1.0"?>',
+        '<robot name="chain">',
+        '<link name="base"/>',
+    ]
+    prev = "base"
+    for i in range(n):
+        parts.append(
+            f'<link name="l{i}"><inertial><origin xyz="0 0 -0.05"/>'
+            '<mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" '
+            'iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>'
+        )
+        parts.append(
+            f'<joint name="j{i}" type="revolute"><parent link="{prev}"/>'
+            f'<child link="l{i}"/><origin xyz="0 0 -0.1"/>'
+            '<axis xyz="0 1 0"/>'
+            '<limit lower="-1" upper="1" effort="10" velocity="1"/></joint>'
+        )
+        prev = f"l{i}"
+    parts.append("</robot>")
+    return "\n".join(parts)

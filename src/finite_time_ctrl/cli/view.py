@@ -5,6 +5,13 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+#: Accepted ``--fps`` [frames/s] and ``--speed`` [simulated s per s]: the
+#: number of frames drawn is the rollout's duration times fps / speed, so
+#: both ends are bounded (``--fps 1e9`` or ``--speed 1e-9`` asked for
+#: billions of frames and ended in MemoryError).
+FPS_RANGE = (1.0, 240.0)
+SPEED_RANGE = (0.01, 100.0)
+
 
 def add_parser(sub) -> None:
     """Register ``ftc view``."""
@@ -39,15 +46,16 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--speed",
-        type=_positive,
+        type=lambda text: _in_range(text, SPEED_RANGE),
         default=1.0,
-        help="simulation seconds per second (default: 1)",
+        help="simulation seconds per second, in [%g, %g] (default: 1)"
+        % SPEED_RANGE,
     )
     p.add_argument(
         "--fps",
-        type=_positive,
+        type=lambda text: _in_range(text, FPS_RANGE),
         default=30.0,
-        help="frames drawn per second (default: 30)",
+        help="frames drawn per second, in [%g, %g] (default: 30)" % FPS_RANGE,
     )
     p.add_argument(
         "--port",
@@ -79,18 +87,19 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _positive(text: str) -> float:
-    """Parse a finite number > 0 (argparse reports the error)."""
+def _in_range(text: str, bounds) -> float:
+    """Parse a number in the closed interval ``bounds`` (argparse reports)."""
     import argparse
     import math
 
+    lo, hi = bounds
     try:
         value = float(text)
     except ValueError:
         value = float("nan")
-    if not (math.isfinite(value) and value > 0):
+    if not (math.isfinite(value) and lo <= value <= hi):
         raise argparse.ArgumentTypeError(
-            f"must be a finite number > 0; got {text!r}"
+            f"must be a number in [{lo:g}, {hi:g}]; got {text!r}"
         )
     return value
 

@@ -26,6 +26,9 @@ GHOST_RGBA = (0.92, 0.92, 0.98, 0.35)
 #: RGB of the end-effector traces (desired, actual), as 0xRRGGBB.
 DESIRED_TRACE_COLOR = 0xFFFFFF
 ACTUAL_TRACE_COLOR = 0xE8187A
+#: Most frames an animation shows: every frame holds a pose per visual
+#: object (36 bytes each in a page), so duration * fps / speed is bounded.
+MAX_FRAMES = 1_000_000
 #: The camera's vertical field of view in meshcat's default camera [deg].
 _FOV_DEG = 75.0
 
@@ -47,7 +50,9 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
 
     Raises:
         SettingError: If ``fps`` or ``speed`` is not a finite positive
-            number, or ``t`` is empty.
+            number, or the rollout would take more than
+            :data:`MAX_FRAMES` frames.
+        ShapeError: If ``t`` is not a non-empty 1-D array.
     """
     t = np.asarray(t, dtype=float)
     for name, value in (("fps", fps), ("speed", speed)):
@@ -64,7 +69,14 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
             f"t must have shape (N,) with N >= 1; got shape {t.shape}"
         )
     duration = float(t[-1] - t[0])
-    n_frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
+    frames = duration * fps / speed
+    if not frames <= MAX_FRAMES:
+        raise SettingError(
+            f"a {duration:g} s rollout at fps={fps!r} and speed={speed!r} "
+            f"takes {frames:.3g} frames, more than MAX_FRAMES={MAX_FRAMES}; "
+            "lower fps or raise speed"
+        )
+    n_frames = int(math.floor(frames + 1e-9)) + 1
     wanted = t[0] + np.arange(n_frames) * (speed / fps)
     idx = np.searchsorted(t, wanted)
     idx = np.clip(idx, 1, t.size - 1) if t.size > 1 else np.zeros_like(idx)

@@ -65,9 +65,17 @@ def test_view_of_an_unknown_robot_says_how_to_fix_it(tmp_path, capsys):
     [
         (
             ["--fps", "0"],
-            "argument --fps: must be a finite number > 0; got '0'",
+            r"argument --fps: must be a number in \[1, 240\]; got '0'",
         ),
-        (["--speed", "nan"], "argument --speed: must be a finite number > 0"),
+        (["--speed", "nan"], r"argument --speed: must be a number in \[0.01"),
+        (
+            ["--fps", "1e9"],
+            r"--fps: must be a number in \[1, 240\]; got '1e9'",
+        ),
+        (
+            ["--speed", "1e-9"],
+            r"--speed: must be a number in \[0.01, 100\]; got '1e-9'",
+        ),
         (
             ["--port", "70000"],
             r"argument --port: must be an integer in "

@@ -127,3 +127,16 @@ def test_set_camera_uses_meshcat_property_paths():
     # local position maps back to the world position asked for.
     Rx = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)
     np.testing.assert_allclose(Rx @ prop["value"], [0.5, -2.0, 0.25])
+
+
+@pytest.mark.parametrize("fps, speed", [(1e9, 1.0), (30.0, 1e-9)])
+def test_frame_counts_are_bounded_before_allocating(fps, speed):
+    """Issue 10, item 10: fps=1e9 or speed=1e-9 ended in MemoryError."""
+    from finite_time_ctrl.exceptions import SettingError
+    from finite_time_ctrl.viewer._scene import MAX_FRAMES, frame_indices
+
+    t = np.linspace(0.0, 2.0, 2001)
+    with pytest.raises(
+        SettingError, match=f"more than MAX_FRAMES={MAX_FRAMES}"
+    ):
+        frame_indices(t, fps, speed)
