@@ -27,6 +27,17 @@ MAX_META_BYTES = 4 * 2**20
 #: Arrays with a configuration column per nq; the others have nv.
 _NQ_ARRAYS = ("q", "q_d")
 _WHAT = "rollout written by Rollout.save"
+#: Settings that readers (``ftc view``, ``Rollout.dt``) use, with the JSON
+#: types they must have when present (``None`` is always allowed).
+_SETTING_TYPES = {
+    "dt": (int, float),
+    "t_final": (int, float),
+    "controller": (str,),
+    "plant": (str,),
+    "plant_urdf": (str,),
+    "plant_package_dirs": (list,),
+    "q0": (list,),
+}
 
 
 def _fail(path, reason: str) -> RolloutFileError:
@@ -77,6 +88,20 @@ def _read_meta(path, archive: NpzArchive) -> dict:
                 f"meta[{key!r}] must be a {kind.__name__}; got "
                 f"{type(value).__name__}",
             )
+    for key, kinds in _SETTING_TYPES.items():
+        value = meta["settings"].get(key)
+        if value is None:
+            continue
+        if not isinstance(value, kinds) or isinstance(value, bool):
+            names = " or ".join(k.__name__ for k in kinds)
+            raise _fail(
+                path,
+                f"settings[{key!r}] must be a {names} or null; got "
+                f"{type(value).__name__}",
+            )
+    dirs = meta["settings"].get("plant_package_dirs") or []
+    if not all(isinstance(d, str) for d in dirs):
+        raise _fail(path, "settings['plant_package_dirs'] must list strings")
     return meta
 
 

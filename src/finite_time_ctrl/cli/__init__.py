@@ -28,6 +28,11 @@ def get_argument_parser() -> argparse.ArgumentParser:
             "(Su & Zheng 2011) on Pinocchio."
         ),
     )
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        help="print the traceback of an unexpected internal error",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for module in _SUBCOMMANDS:
@@ -40,7 +45,9 @@ def main(argv=None) -> int:
 
     Errors of this library and of the file system (a missing file, an
     output path that is a file) are printed as one line on stderr with
-    exit status 2; nothing else is swallowed.
+    exit status 2. Any other exception is a bug: one line says so and
+    where to report it, exit status 1; ``ftc --debug ...`` also prints
+    its traceback.
     """
     parser = get_argument_parser()
     args = parser.parse_args(argv)
@@ -52,3 +59,20 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"ftc {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception as err:
+        if args.debug:
+            import traceback
+
+            traceback.print_exc()
+        what = " ".join(str(err).split())
+        report = (
+            "This is a bug in finite_time_ctrl; please report it with the "
+            f"command line and the traceback of `ftc --debug {args.command} "
+            "...` (README, Contributing)"
+        )
+        print(
+            f"ftc {args.command}: internal error: {type(err).__name__}: "
+            f"{what}. {report}",
+            file=sys.stderr,
+        )
+        return 1

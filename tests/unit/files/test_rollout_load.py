@@ -147,6 +147,11 @@ def _bad_files(good, tmp_path):
         "meta-deep": _rewrite(
             good, tmp_path / "c.npz", meta=np.array(f'{{"settings": {deep}}}')
         ),
+        "settings-wrong-type": _rewrite(
+            good,
+            tmp_path / "o.npz",
+            meta=_meta(good, settings={"dt": 0.1, "plant_package_dirs": 3}),
+        ),
         "meta-not-json": _rewrite(
             good, tmp_path / "d.npz", meta=np.array("{")
         ),
@@ -183,6 +188,7 @@ BAD = [
     "meta-wrong-type",
     "meta-deep",
     "meta-not-json",
+    "settings-wrong-type",
     "meta-bytes",
     "complex",
     "object",
@@ -198,6 +204,7 @@ EXPECTED = {
     "meta-missing-key": "lacks the key 'status'",
     "meta-wrong-type": r"meta\['settings'\] must be a dict",
     "meta-deep": "nested too deeply",
+    "settings-wrong-type": r"settings\['plant_package_dirs'\] must be a list",
     "complex": "'q' has dtype '<c16'",
     "object": "'tau' has dtype '|O'",
     "missing-array": "lacks de",
