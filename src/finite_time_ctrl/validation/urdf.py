@@ -233,7 +233,8 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
 
 def _check_axis(where, axis, strict):
     axis = np.asarray(axis, dtype=float)
-    norm = float(np.linalg.norm(axis)) if np.all(np.isfinite(axis)) else 0
+    # math.hypot does not overflow for components near 1e200.
+    norm = math.hypot(*axis.tolist()) if np.all(np.isfinite(axis)) else 0
     if norm == 0.0:
         raise ModelError(
             f"{where} has axis {axis.tolist()}: a joint axis must be a unit "
