@@ -90,3 +90,17 @@ def test_nan_damping_is_refused_even_when_not_strict(tmp_path):
     path = write(tmp_path, text)
     with pytest.raises(ModelError, match=r"damping=nan.*finite"):
         ftc.load_robot(path, strict=False)
+
+
+@pytest.mark.parametrize(
+    "upper",
+    [
+        _inertial(izz="1e308"),  # principal moments overflowed in eigvalsh
+        _inertial(xyz="0 0 1e200"),  # m c^2 overflows: inertia about joint
+    ],
+)
+def test_huge_inertial_numbers_are_a_model_error(tmp_path, upper):
+    """Found by tests/property: overflow raised FloatingPointError."""
+    path = write(tmp_path, arm_urdf(upper_inertial=upper))
+    with pytest.raises(ModelError):
+        ftc.load_robot(path)

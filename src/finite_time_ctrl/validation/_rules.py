@@ -52,18 +52,29 @@ def inertia_violation(inertia) -> str:
             [kg m^2].
     """
     inertia = np.asarray(inertia, dtype=float)
-    scale = max(float(np.trace(inertia)), 0.0)
-    tol = INERTIA_REL_TOL * scale
-    ev = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    if not np.all(np.isfinite(inertia)):
+        return f"inertia {inertia.tolist()} is not finite"
+    peak = float(np.abs(inertia).max())
+    if peak == 0.0:
+        return ""
+    # Work on inertia / peak (entries in [-1, 1]) so that neither the
+    # eigenvalues nor the sums below overflow for entries near 1e308.
+    with np.errstate(under="ignore", over="ignore"):
+        unit = inertia / peak
+        ev = np.linalg.eigvalsh(0.5 * (unit + unit.T))
+        scale = max(float(np.trace(unit)), 0.0)
+        tol = INERTIA_REL_TOL * scale
+        moments = (ev * peak).tolist()
+        pair, third = float((ev[0] + ev[1]) * peak), float(ev[2] * peak)
     if ev[0] < -tol or (scale == 0.0 and ev[0] < 0):
         return (
-            f"inertia has principal moments {ev.tolist()}; it must be "
+            f"inertia has principal moments {moments}; it must be "
             f"positive semi-definite (every moment >= 0)"
         )
     if ev[0] + ev[1] < ev[2] - tol:
         return (
-            f"inertia has principal moments {ev.tolist()}, which break the "
-            f"triangle inequality I1 + I2 >= I3 ({ev[0] + ev[1]:.6g} < "
-            f"{ev[2]:.6g})"
+            f"inertia has principal moments {moments}, which break the "
+            f"triangle inequality I1 + I2 >= I3 "
+            f"({pair:.6g} < {third:.6g})"
         )
     return ""
