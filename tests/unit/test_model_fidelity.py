@@ -104,3 +104,12 @@ def test_huge_inertial_numbers_are_a_model_error(tmp_path, upper):
     path = write(tmp_path, arm_urdf(upper_inertial=upper))
     with pytest.raises(ModelError):
         ftc.load_robot(path)
+
+
+def test_a_tiny_rotation_of_the_inertial_loads(tmp_path):
+    """Found by tests/property: R I R^T underflowed under strict errors."""
+    path = write(
+        tmp_path, arm_urdf(upper_inertial=_inertial(rpy="0 0 1e-160"))
+    )
+    robot = ftc.load_robot(path)
+    assert robot.model.inertias[1].mass == 1.0

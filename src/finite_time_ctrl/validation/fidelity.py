@@ -52,7 +52,19 @@ def _describe(inertia: pin.Inertia) -> str:
     )
 
 
+def _finite(inertia: pin.Inertia) -> bool:
+    return bool(
+        np.isfinite(inertia.mass)
+        and np.all(np.isfinite(inertia.lever))
+        and np.all(np.isfinite(inertia.inertia))
+    )
+
+
 def _differ(a: pin.Inertia, b: pin.Inertia) -> bool:
+    if not (_finite(a) and _finite(b)):
+        # check_model reports a non-finite body; here only a body that is
+        # finite on one side and not on the other differs.
+        return _finite(a) != _finite(b)
     scale_m = max(abs(a.mass), abs(b.mass))
     if abs(a.mass - b.mass) > FIDELITY_REL_TOL * scale_m:
         return True
@@ -80,6 +92,13 @@ def check_inertias_match(path, root: ET.Element, model: pin.Model) -> None:
             :data:`FIDELITY_REL_TOL` (relative); the message names the
             link(s) and gives both values.
     """
+    # Extreme but finite numbers may underflow or overflow on the way; the
+    # comparison is what matters, so floating-point flags are not errors.
+    with np.errstate(all="ignore"):
+        _check(path, root, model)
+
+
+def _check(path, root, model):
     inertials = {
         link.get("name"): link.find("inertial") for link in root.iter("link")
     }
