@@ -24,12 +24,19 @@ from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
 from .validation import (
+    check_inertias_match,
+    check_mesh_paths,
     check_model,
     check_urdf,
     parse_urdf_xml,
     refuse_floating_base,
 )
 
+#: Most velocity coordinates ``load_robot`` accepts (raise it with
+#: ``max_nv=``). Pinocchio 4.1's ``Model.createData()`` allocates about
+#: 64 nv^3 bytes for a serial chain: 0.5 GB and 0.25 s at nv = 200, 8 GB
+#: and over 20 s at nv = 500, and the robot and its checks each need one.
+MAX_NV = 200
 
 def load_robot(
     name_or_path,
@@ -39,6 +46,7 @@ def load_robot(
     q_locked=None,
     viscous_friction=None,
     strict: bool = True,
+    max_nv: int = MAX_NV,
 ) -> Robot:
     """Load and check a fixed-base robot.
 
@@ -60,6 +68,8 @@ def load_robot(
         strict: If True a failed physics check raises; if False it warns
             (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
             model is used anyway. Malformed files always raise.
+        max_nv: Most velocity coordinates accepted, after locking joints;
+            default :data:`MAX_NV`.
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
@@ -67,8 +77,11 @@ def load_robot(
     Raises:
         RobotNotFoundError: If the name is unknown (the message lists the
             close matches) or the file is missing.
-        ModelError: If the file is malformed, fails a physics check, has a
-            floating base, or a locked joint is unknown.
+        ModelError: If the model has more than ``max_nv`` velocity
+            coordinates, the file is malformed, fails a physics check, has a
+            floating base, names a mesh outside its package or its own
+            directory (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
+            or a locked joint is unknown.
         ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
             shape.
     """
@@ -89,6 +102,7 @@ def load_robot(
         model = _lock(model, locked_joints, q_locked)
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
+    _check_size(model, max_nv)
     check_model(model, strict=strict)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
@@ -119,6 +133,7 @@ def load_robot(
             q_locked=None if q_locked is None else np.array(q_locked),
             viscous_friction=viscous_friction,
             strict=strict,
+            max_nv=max_nv,
         )
     return Robot(
         model,
@@ -128,6 +143,18 @@ def load_robot(
         damping=damping,
         recipe=recipe,
     )
+
+
+def _check_size(model: pin.Model, max_nv: int) -> None:
+    """Refuse a model whose Pinocchio ``Data`` would not fit in memory."""
+    if model.nv > max_nv:
+        estimate = 64 * model.nv**3 / 1e9
+        raise ModelError(
+            f"the model has nv={model.nv} velocity coordinates, more than "
+            f"max_nv={max_nv}: Pinocchio's Data for it takes about 64 nv^3 "
+            f"bytes ({estimate:.3g} GB); lock joints (locked_joints=) or "
+            f"pass a larger max_nv="
+        )
 
 
 def _resolve(name_or_path):
@@ -149,7 +176,8 @@ def _resolve(name_or_path):
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
     import yourdfpy
 
-    parse_urdf_xml(path)
+    root = parse_urdf_xml(path)
+    check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
             urdf = yourdfpy.URDF.load(
@@ -174,6 +202,7 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         # The log is complete only once stderr is restored.
         detail = _first_error(log) or str(failure)
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
+    check_inertias_match(path, root, model)
     return model
 
 

@@ -7,7 +7,8 @@ link without ``<inertial>`` (a singular :math:`M(q)`, NaN from ABA), and
 silently drops an ``<inertial>`` whose mass is not a number. The checks
 here run on the XML (:func:`check_urdf`) and on the Pinocchio model
 (:func:`check_model`); each failure names the link or joint, the rule and
-the value received. The rules and their tolerances are listed in
+the value received. Mesh files must stay inside the trees the URDF was
+given (:func:`check_mesh_paths`). The rules and their tolerances are listed in
 ``docs/robots.md``.
 """
 
@@ -19,15 +20,21 @@ from ._rules import (
     N_MASS_MATRIX_SAMPLES,
     inertia_violation,
 )
+from .fidelity import FIDELITY_REL_TOL, check_inertias_match
+from .meshes import check_geometry_paths, check_mesh_paths
 from .model import check_model, refuse_floating_base
 from .urdf import check_urdf, parse_urdf_xml
 
 __all__ = [
     "AXIS_NORM_TOL",
+    "FIDELITY_REL_TOL",
     "INERTIA_REL_TOL",
     "JOINT_TYPES",
     "MASS_MATRIX_REL_TOL",
     "N_MASS_MATRIX_SAMPLES",
+    "check_geometry_paths",
+    "check_inertias_match",
+    "check_mesh_paths",
     "check_model",
     "check_urdf",
     "inertia_violation",

@@ -19,12 +19,16 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ..exceptions import ModelError, SettingError, ShapeError
 from ..robot import Robot
+from ..validation import check_geometry_paths, check_mesh_paths
 
 #: RGBA of the translucent ghost drawn at the desired configuration.
 GHOST_RGBA = (0.92, 0.92, 0.98, 0.35)
 #: RGB of the end-effector traces (desired, actual), as 0xRRGGBB.
 DESIRED_TRACE_COLOR = 0xFFFFFF
 ACTUAL_TRACE_COLOR = 0xE8187A
+#: Most frames an animation shows: every frame holds a pose per visual
+#: object (36 bytes each in a page), so duration * fps / speed is bounded.
+MAX_FRAMES = 1_000_000
 #: The camera's vertical field of view in meshcat's default camera [deg].
 _FOV_DEG = 75.0
 
@@ -46,7 +50,9 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
 
     Raises:
         SettingError: If ``fps`` or ``speed`` is not a finite positive
-            number, or ``t`` is empty.
+            number, or the rollout would take more than
+            :data:`MAX_FRAMES` frames.
+        ShapeError: If ``t`` is not a non-empty 1-D array.
     """
     t = np.asarray(t, dtype=float)
     for name, value in (("fps", fps), ("speed", speed)):
@@ -63,7 +69,14 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
             f"t must have shape (N,) with N >= 1; got shape {t.shape}"
         )
     duration = float(t[-1] - t[0])
-    n_frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
+    frames = duration * fps / speed
+    if not frames <= MAX_FRAMES:
+        raise SettingError(
+            f"a {duration:g} s rollout at fps={fps!r} and speed={speed!r} "
+            f"takes {frames:.3g} frames, more than MAX_FRAMES={MAX_FRAMES}; "
+            "lower fps or raise speed"
+        )
+    n_frames = int(math.floor(frames + 1e-9)) + 1
     wanted = t[0] + np.arange(n_frames) * (speed / fps)
     idx = np.searchsorted(t, wanted)
     idx = np.clip(idx, 1, t.size - 1) if t.size > 1 else np.zeros_like(idx)
@@ -80,8 +93,13 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
 def visual_model(robot: Robot) -> pin.GeometryModel:
     """Build the visual geometry of ``robot`` from its URDF.
 
+    Meshes are read only from inside the trees the URDF may use
+    (:func:`~finite_time_ctrl.validation.check_mesh_paths`), also for a
+    :class:`Robot` built directly rather than by ``load_robot``.
+
     Raises:
-        ModelError: If the robot has no URDF or its meshes cannot be found.
+        ModelError: If the robot has no URDF, its meshes cannot be found,
+            or a mesh resolves outside its package or the URDF's directory.
     """
     if robot.urdf_path is None:
         raise ModelError(
@@ -89,8 +107,9 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
             "there is no geometry to draw; build it with load_robot(path) "
             "or Robot(model, urdf_path=..., package_dirs=...)"
         )
+    check_mesh_paths(robot.urdf_path, robot.package_dirs)
     try:
-        return pin.buildGeomFromUrdf(
+        gm = pin.buildGeomFromUrdf(
             robot.model,
             str(robot.urdf_path),
             pin.GeometryType.VISUAL,
@@ -102,6 +121,8 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
             "pass the directories holding package:// meshes as "
             "package_dirs"
         ) from err
+    check_geometry_paths(robot.urdf_path, robot.package_dirs, gm)
+    return gm
 
 
 def default_ee_frame(robot: Robot) -> str:
