@@ -348,43 +348,33 @@ def _simulate(
         "plant_package_dirs": list(robot.package_dirs),
         "joint_names": robot.joint_names,
     }
-    if not single:
-        settings["batch"] = {"size": n, "n_threads": n_threads}
-    return [
-        _rollout(
-            result,
-            i,
-            robot,
-            controllers[i],
-            trajectories[i],
-            ref,
-            t,
-            dict(
-                settings,
-                q0=Q0[i].tolist(),
-                v0=None if v0 is None else V0[i].tolist(),
-            ),
-            single,
+    # What made each member, described once per distinct object (a repr
+    # of gains costs more than a short member's arrays).
+    described = {
+        id(x): repr(x) for x in _distinct([*controllers, *trajectories])
+    }
+    rollouts = []
+    for i in range(n):
+        member = dict(
+            settings,
+            q0=Q0[i].tolist(),
+            v0=None if v0 is None else V0[i].tolist(),
+            controller=type(controllers[i]).__name__,
+            controller_repr=described[id(controllers[i])],
+            trajectory=described[id(trajectories[i])],
         )
-        for i in range(n)
-    ]
+        if not single:
+            member["batch"] = {"member": i, "size": n, "n_threads": n_threads}
+        rollouts.append(_rollout(result, i, robot, ref, t, member, single))
+    return rollouts
 
 
-def _rollout(
-    result, i, robot, controller, trajectory, ref, t, settings, single
-):
+def _rollout(result, i, robot, ref, t, settings, single):
     """Return member ``i``'s Rollout from the loop's batch arrays."""
     k = int(result.n_done[i])
     q = np.ascontiguousarray(result.q[:k, i])
     v = np.ascontiguousarray(result.v[:k, i])
     q_d, v_d, a_d = (np.ascontiguousarray(r[:k, i]) for r in ref)
-    settings.update(
-        controller=type(controller).__name__,
-        controller_repr=repr(controller),
-        trajectory=repr(trajectory),
-    )
-    if not single:
-        settings["batch"] = dict(settings["batch"], member=i)
     rollout = Rollout(
         t=t[:k],
         q=q,
