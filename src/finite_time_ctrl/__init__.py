@@ -15,7 +15,9 @@ from .controllers import (
     PID,
     CFPDPlus,
     Controller,
+    ImplicitCTSM,
     InverseDynamicsController,
+    SampledFIDC,
 )
 from .exceptions import (
     FiniteTimeCtrlError,
@@ -47,6 +49,7 @@ __all__ = [
     "FiniteTimeCtrlError",
     "GainError",
     "IDC",
+    "ImplicitCTSM",
     "InverseDynamicsController",
     "LimitWarning",
     "ModelError",
@@ -58,6 +61,7 @@ __all__ = [
     "RobotNotFoundError",
     "RolloutFileError",
     "Rollout",
+    "SampledFIDC",
     "SettingError",
     "ShapeError",
     "SimulationError",

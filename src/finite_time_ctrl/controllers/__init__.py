@@ -1,8 +1,10 @@
 """The controllers of [SuZheng2011]_ and the contract they share.
 
-FIDC and the three it is compared with (IDC, CTSM, CFPD+), and PID, a
-stateful computed-torque law beyond the paper. Every class that declares a
-``cli_name`` is in :mod:`~finite_time_ctrl.controllers.registry`.
+FIDC and the three it is compared with (IDC, CTSM, CFPD+), and, beyond
+the paper, PID (a stateful computed-torque law) and the sampled-data
+SampledFIDC and ImplicitCTSM (laws that know their torque is held).
+Every class that declares a ``cli_name`` is in
+:mod:`~finite_time_ctrl.controllers.registry`.
 """
 
 from .base import Controller, InverseDynamicsController
@@ -10,8 +12,10 @@ from .cfpd_plus import CFPDPlus
 from .ctsm import CTSM
 from .fidc import FIDC
 from .idc import IDC
+from .implicit_ctsm import ImplicitCTSM
 from .pid import PID
 from .registry import controller_class, registered
+from .sampled_fidc import SampledFIDC
 
 __all__ = [
     "CFPDPlus",
@@ -19,8 +23,10 @@ __all__ = [
     "Controller",
     "FIDC",
     "IDC",
+    "ImplicitCTSM",
     "InverseDynamicsController",
     "PID",
+    "SampledFIDC",
     "controller_class",
     "registered",
 ]
