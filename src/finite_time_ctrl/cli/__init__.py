@@ -11,12 +11,13 @@ import argparse
 import sys
 
 from ..exceptions import FiniteTimeCtrlError
+from . import design as _design
 from . import paper as _paper
 from . import robots as _robots
 from . import track as _track
 from . import view as _view
 
-_SUBCOMMANDS = (_paper, _robots, _track, _view)
+_SUBCOMMANDS = (_design, _paper, _robots, _track, _view)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

@@ -457,4 +457,6 @@ def _controller(args, robot, q_start):
             f"gains are {', '.join(cls.gain_names)}"
         )
     gains.update(given)
+    if getattr(cls, "takes_dt", False):  # a sampled-data law: its period
+        gains["dt"] = args.dt
     return cls(robot, **gains)

@@ -1,0 +1,312 @@
+"""``ftc design``: FIDC gains for a settling time (and an effort budget)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+_EPILOG = """\
+The reference and the initial state are ftc track's defaults (a sinusoid
+about the centre configuration, --amplitude, --frequency, the robot at
+rest, --initial-offset from q_d(0)), so that
+
+  ftc track ROBOT --gains OUT/gains.json
+
+runs the rollout the design was verified on. Settling is to --tol under
+the exact-model error dynamics, Eq. (9). The sampled loop shifts it by
+O(dt) ("T sim"); the verification runs dt and dt/2 and extrapolates to
+dt -> 0 ("T dt->0"), which must meet T* within two periods, and reports
+the floor the hold leaves (docs/design.md).
+"""
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0; got {text!r}"
+        )
+    return value
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value <= 1.0:
+        raise argparse.ArgumentTypeError(
+            f"must be a fraction of the effort limits in (0, 1]; got {text!r}"
+        )
+    return value
+
+
+def add_parser(sub) -> None:
+    """Register ``ftc design``."""
+    p = sub.add_parser(
+        "design",
+        help="FIDC gains for a settling time and an effort budget",
+        description=(
+            "Design per-joint FIDC gains that settle every joint by "
+            "--settle seconds (Eq. (9) and the homogeneity's gain "
+            "scaling), optionally check them against a fraction of the "
+            "effort limits, verify both by simulation, and write "
+            "gains.json (read by ftc track --gains) and design.json."
+        ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("robot", help="robot name or URDF path")
+    p.add_argument(
+        "--settle",
+        type=_positive,
+        required=True,
+        help="settling time T* of every joint [s]",
+    )
+    p.add_argument(
+        "--effort-budget",
+        type=_fraction,
+        default=None,
+        metavar="FRACTION",
+        help="keep every joint's peak |tau| within this fraction of its "
+        "URDF effort limit; also report the fastest uniform speed-up that "
+        "does",
+    )
+    p.add_argument(
+        "--tol",
+        type=_positive,
+        default=1e-3,
+        help="position tolerance settled to [rad] (default 1e-3)",
+    )
+    p.add_argument(
+        "--a1",
+        type=float,
+        default=0.5,
+        help="position exponent of Eq. (7), in (0, 1) (default 0.5)",
+    )
+    p.add_argument(
+        "--damping",
+        type=_positive,
+        default=None,
+        help="shape kd / kp^((2 - a2)/2) (default 1.84, the paper's link 1)",
+    )
+    p.add_argument(
+        "--dt",
+        type=_positive,
+        default=1e-3,
+        help="control period of the verification [s] (default 1e-3)",
+    )
+    p.add_argument(
+        "--t-final",
+        type=_positive,
+        default=None,
+        help="verification duration [s] (default 2 T* + 1)",
+    )
+    p.add_argument(
+        "--accuracy",
+        type=_positive,
+        default=None,
+        help="also report the largest dt whose predicted floor is below "
+        "this [rad]",
+    )
+    p.add_argument(
+        "--package-dir",
+        action="append",
+        default=[],
+        help="extra directory for package:// URIs (repeatable)",
+    )
+    p.add_argument(
+        "--lock",
+        action="append",
+        default=[],
+        metavar="JOINT",
+        help="lock a joint at its neutral value (repeatable)",
+    )
+    p.add_argument(
+        "--amplitude",
+        default="0.3",
+        help="sinusoid amplitude per joint [rad] (as ftc track)",
+    )
+    p.add_argument(
+        "--frequency",
+        default="2.0",
+        help="sinusoid frequency per joint [rad/s] (as ftc track)",
+    )
+    p.add_argument(
+        "--initial-offset",
+        type=float,
+        default=0.1,
+        help="initial position error on every joint [rad] (as ftc track)",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/design"),
+        help="output directory (default out/design)",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Design, verify, print and write; 0 if the verification passed."""
+    import numpy as np
+
+    from .. import design
+    from ..exceptions import SettingError
+    from ..loading import load_robot
+    from ..metrics import settling_time
+    from ..simulate import simulate
+    from .track import _center_and_span, _trajectory
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    robot = load_robot(
+        args.robot, package_dirs=args.package_dir, locked_joints=args.lock
+    )
+    center, span = _center_and_span(robot)
+    args.trajectory, args.center, args.file = "sinusoid", None, None
+    trajectory = _trajectory(args, robot, center, span)
+    q_ref0 = trajectory(trajectory.t_start).q
+    q0 = robot.integrate(q_ref0, np.minimum(args.initial_offset, 0.25 * span))
+    T_star = args.settle
+    t_final = 2.0 * T_star + 1.0 if args.t_final is None else args.t_final
+    n = round(t_final / args.dt)
+    t_final = n * args.dt
+    if t_final <= T_star:
+        raise SettingError(
+            f"--t-final must exceed --settle to verify it; got t_final="
+            f"{t_final!r} s, settle={T_star!r} s"
+        )
+    kw = {} if args.damping is None else {"damping": args.damping}
+    d = design.fidc_gains_for(
+        robot,
+        trajectory,
+        q0,
+        settling_time=T_star,
+        a1=args.a1,
+        tol=args.tol,
+        **kw,
+    )
+    effort = None
+    if args.effort_budget is not None:
+        effort = design.fastest_within_effort(
+            robot,
+            trajectory,
+            q0,
+            d,
+            budget=args.effort_budget,
+            t_final=t_final,
+            dt=args.dt,
+        )
+        if effort.speedup < 1.0:
+            fastest = T_star / effort.speedup
+            raise SettingError(
+                f"--settle {T_star:g} needs more than --effort-budget "
+                f"{args.effort_budget:g} of the effort limits: the fastest "
+                f"design within it settles in {fastest:.4g} s (speed-up "
+                f"{effort.speedup:.4g}); ask --settle {1.01 * fastest:.3g} "
+                f"or a larger budget"
+            )
+    ctrl = d.controller(robot)
+    sim_T = {}
+    for dt in (args.dt, 0.5 * args.dt):
+        ro = simulate(
+            robot, ctrl, trajectory, q0, t_final=t_final, dt=dt, throw=False
+        )
+        if not ro.success:
+            raise SettingError(
+                f"the verification rollout failed: {ro.message}; try a "
+                f"smaller --dt or a longer --settle"
+            )
+        sim_T[dt] = np.array(
+            [np.inf if s is None else s for s in settling_time(ro, args.tol)]
+        )
+    ro = simulate(robot, ctrl, trajectory, q0, t_final=t_final, dt=args.dt)
+    # The hold shifts the sampled transient by O(dt); two periods remove
+    # that term (Richardson), leaving the sample grid's quantization
+    # (2 T(dt/2) - T(dt) is within +-dt of the grid-free value) and the
+    # O(dt^2) remainder, which a last crossing of tol near the extremum
+    # of an overshoot magnifies: checked to 2 dt.
+    T_dt, T_half = sim_T[args.dt], sim_T[0.5 * args.dt]
+    T_zero = 2.0 * T_half - T_dt
+    settled = np.abs(T_zero - d.predicted) <= 2.0 * args.dt
+    peak = np.abs(ro.tau).max(axis=0)
+    predicted_peak = np.abs(
+        design.predicted_torques(robot, trajectory, d, 1.0, ro.t)
+    ).max(axis=0)
+    floor = design.measured_floor(ro, 0.5 * (T_star + t_final))
+    within = True if effort is None else bool(np.all(peak <= effort.limit))
+    names = robot.velocity_names
+    head = (
+        f"{'joint':<24} {'Kp':>10} {'Kd':>9} {'T pred':>7} {'T sim':>7} "
+        f"{'T dt->0':>7} {'|tau| pred':>10} {'|tau| sim':>10} {'floor':>9}"
+    )
+    lines = [head, "-" * len(head)]
+    for j in range(robot.nv):
+        lines.append(
+            f"{names[j][:24]:<24} {d.Kp[j]:>10.4g} {d.Kd[j]:>9.4g} "
+            f"{d.predicted[j]:>7.4f} {T_dt[j]:>7.4f} {T_zero[j]:>7.4f} "
+            f"{predicted_peak[j]:>10.4g} {peak[j]:>10.4g} {floor[j]:>9.2e}"
+        )
+    print("\n".join(lines))
+    print(
+        f"a1={d.a1:g}, a2={d.a2:.6g}; settling to {args.tol:g} rad; "
+        f"verified over {t_final:g} s at dt={args.dt:g} s"
+    )
+    report = {
+        "robot": robot.name,
+        "settle": T_star,
+        "tol": args.tol,
+        "dt": args.dt,
+        "t_final": t_final,
+        "gains": d.gains,
+        "predicted_settling_time": d.predicted.tolist(),
+        "simulated_settling_time": [
+            None if math.isinf(x) else float(x) for x in T_dt
+        ],
+        "simulated_settling_time_half_dt": [
+            None if math.isinf(x) else float(x) for x in T_half
+        ],
+        "predicted_peak_abs_tau": predicted_peak.tolist(),
+        "simulated_peak_abs_tau": peak.tolist(),
+        "floor": floor.tolist(),
+        "floor_exponent": design.floor_exponent(d.a1),
+        "verified": bool(np.all(settled) and within),
+    }
+    if effort is not None:
+        print(
+            f"effort budget {args.effort_budget:g}: peak |tau| within "
+            f"{np.round(effort.limit, 3).tolist()} N m: "
+            f"{'yes' if within else 'NO'}; the fastest uniform speed-up "
+            f"within it is c={effort.speedup:.4g} (settling "
+            f"{T_star / effort.speedup:.4g} s)"
+        )
+        report["effort"] = {
+            "budget": args.effort_budget,
+            "limit": effort.limit.tolist(),
+            "fastest_speedup": effort.speedup,
+            "bracket": list(effort.bracket),
+            "fastest_simulated_peak_abs_tau": effort.simulated_peak.tolist(),
+            "fastest_predicted_peak_abs_tau": effort.predicted_peak.tolist(),
+        }
+    if args.accuracy is not None:
+        dt_max = design.largest_period(floor, args.dt, args.accuracy, d.a1)
+        print(
+            f"floor ~ dt^{design.floor_exponent(d.a1):g}: the largest dt "
+            f"for |e| <= {args.accuracy:g} rad is {dt_max:.3g} s"
+        )
+        report["accuracy"] = {"target": args.accuracy, "largest_dt": dt_max}
+    (args.out / "gains.json").write_text(json.dumps(d.gains, indent=2) + "\n")
+    (args.out / "design.json").write_text(json.dumps(report, indent=2) + "\n")
+    if not np.all(settled):
+        late = [names[j] for j in np.flatnonzero(~settled)]
+        print(
+            f"NOT verified: {', '.join(late)}: the sampled settling time "
+            f"extrapolated to dt -> 0 misses T* by more than 2 dt"
+        )
+    print(f"wrote gains.json, design.json to {args.out}")
+    return 0 if report["verified"] else 1
