@@ -82,7 +82,7 @@ def _errors(x, nv, name):
     if not np.all(np.isfinite(arr)):
         i = int(np.argmax(~np.isfinite(arr)))
         raise SettingError(
-            f"{name} must be finite; got {name}[{i}]={arr[i]!r}"
+            f"{name} must be finite; got {name}[{i}]={float(arr[i])!r}"
         )
     return arr
 
