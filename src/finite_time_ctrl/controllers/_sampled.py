@@ -233,6 +233,23 @@ class SampledData:
             tau = self.robot._inverse_dynamics(q, v, u)
         return tau
 
+    @classmethod
+    def stack(cls, controllers):
+        """Stack the members' gains; they must share the control period.
+
+        Raises:
+            SettingError: If two members were built for different periods
+                (a batch runs at one ``dt``).
+        """
+        periods = {c.dt for c in controllers}
+        if len(periods) > 1:
+            raise SettingError(
+                f"the members of a batch share one control period; these "
+                f"{cls.__name__} controllers were built for dt in "
+                f"{sorted(periods)} s"
+            )
+        return super().stack(controllers)
+
     def __repr__(self) -> str:
         """Show the robot, the gains and the control period."""
         return f"{super().__repr__()[:-1]}, dt={self.dt!r})"
