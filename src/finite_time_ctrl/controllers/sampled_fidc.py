@@ -18,7 +18,7 @@ class SampledFIDC(SampledData, FIDC):
     is chosen so that the nominal model's predicted output
     :math:`e + \tfrac{T}{2}\dot e` at :math:`t_{k+1}` equals one implicit
     Euler step of Eq. (9) (the consistent discretization of Polyakov,
-    Efimov and Brogliato, SIAM J. Control Optim. 57(6), 2019), with the
+    Efimov and Brogliato, SIAM J. Control Optim. 57(1), 2019), with the
     velocity offset the hold forces estimated from the last two periods
     and removed. See docs/theory.md, "Sampled-data control".
 
@@ -28,8 +28,9 @@ class SampledFIDC(SampledData, FIDC):
     discrete sense, :math:`\Phi_T(\Delta_\varepsilon x) = \Delta_\varepsilon
     \Phi_{\varepsilon^k T}(x)`, which the theory tests check. All of this
     assumes the model is exact: with a mismatched plant the predicted
-    state is wrong by O(T^2) per period and a floor returns (a plant with
-    p3 = 0.62 against the model's 0.76 brings it to about 5e-4 rad).
+    state is wrong by O(T^2) per period and a floor returns (a paper arm
+    whose M22 is 0.76 against the model's 0.62 stops link 2 at 4.5e-3
+    rad, plain FIDC at 3.8e-3).
 
     Args:
         robot: Nominal robot model (also the model the law predicts with).

@@ -37,8 +37,8 @@ class EffortResult:
         bracket: (c_ok, c_over): c_ok is within the budget, c_over is not
             (inf if no c up to the sweep's end exceeded it).
         limit: The budget per joint, budget x effort limit, (nv,) [N m].
-        simulated_peak: Peak |tau| of the rollout at ``speedup``, (nv,).
-        predicted_peak: Peak |tau| of the exact-model prediction at
+        simulated_peak: Peak ``|tau|`` of the rollout at ``speedup``, (nv,).
+        predicted_peak: Peak ``|tau|`` of the exact-model prediction at
             ``speedup``, (nv,) [N m].
     """
 

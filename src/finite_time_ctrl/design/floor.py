@@ -25,7 +25,7 @@ def floor_exponent(a1: float, tracking: bool = True) -> float:
 
 
 def measured_floor(rollout, after: float) -> np.ndarray:
-    """Return max |e| per joint over the samples at t >= ``after``, (nv,).
+    """Return max ``|e|`` per joint over the samples at t >= ``after``, (nv,).
 
     Raises:
         SettingError: If no sample is at or after ``after``.
