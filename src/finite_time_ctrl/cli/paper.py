@@ -39,6 +39,12 @@ def add_parser(sub) -> None:
         "disk: DIR/<controller>.html and DIR/all.html (all four side by "
         "side)",
     )
+    p.add_argument(
+        "--no-sampled-data",
+        action="store_true",
+        help="skip the extra table and figure of the sampled-data laws "
+        "(SD-FIDC, I-CTSM; beyond the paper)",
+    )
     p.set_defaults(func=run)
 
 
@@ -53,9 +59,28 @@ def run(args) -> int:
         fmt=args.format,
         dpi=args.dpi,
     )
+    if not args.no_sampled_data:
+        _sampled_data(rollouts, args)
     if args.html is not None:
         _write_pages(rollouts, args.html)
     return 0
+
+
+def _sampled_data(rollouts, args) -> None:
+    """Add the sampled-data laws' table and figure (beyond the paper)."""
+    from ..loading import load_robot
+    from ..paper_sampled import sampled_data_comparison
+
+    written = sampled_data_comparison(
+        rollouts,
+        load_robot("paper_2dof"),
+        args.out,
+        figures=not args.no_figures,
+        echo=print,
+        fmt=args.format,
+        dpi=args.dpi,
+    )
+    print(f"wrote {', '.join(p.name for p in written)} to {args.out}/")
 
 
 def _write_pages(rollouts, directory) -> None:
