@@ -5,7 +5,7 @@ finite-time inverse dynamics controller (FIDC) of [SuZheng2011]_ and the
 three controllers it is compared with.
 """
 
-from . import integrators, metrics, plants, trajectories
+from . import design, integrators, metrics, plants, trajectories
 from ._sig import sig
 from ._version import __version__
 from .controllers import (
@@ -69,6 +69,7 @@ __all__ = [
     "ViewerError",
     "__version__",
     "check_limits",
+    "design",
     "integrators",
     "known_robots",
     "load_robot",

@@ -217,7 +217,7 @@ class SampledData:
         q_d1, v_d1, jerk = self._reference_next(state, q_d, v_d, a_d)
         # Positions round at 1e-16 |q|: a velocity finer than that over
         # T/2 cannot show in y.
-        tol = 8e-16 * (1.0 + np.abs(q_d1))
+        tol = 8e-16 * (1.0 + np.abs(q_d1).max(axis=-1, keepdims=True))
         e_star, de_star = self.implicit_step(e, de - off_now, tol / T)
         y_star = e_star + 0.5 * T * (de_star + off_next)
         u = a_d + 0.5 * T * jerk + (de_star - (de - off_now)) / T
