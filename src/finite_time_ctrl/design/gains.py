@@ -194,8 +194,8 @@ def _speedup(law, e0, de0, T_star, tol):
     :math:`\hat e` is the reference gains' error from
     :math:`(e_0, \dot e_0 / c)`; so c solves
     :math:`T_1(e_0, \dot e_0 / c) / c = T^*`. Without an initial velocity
-    error that is :math:`c = T_1(e_0, 0) / T^*`; with one, a safeguarded
-    secant on :math:`\log c` (the time falls monotonically with c).
+    error that is :math:`c = T_1(e_0, 0) / T^*`; with one, secant steps on
+    :math:`\log c` kept inside a bracket (the time falls with c).
     """
 
     def time(c):
@@ -207,29 +207,36 @@ def _speedup(law, e0, de0, T_star, tol):
     c = law.flow(e0, de0, tol=tol) / T_star
     if de0 == 0.0:
         return c, T_star
-    # Bracket the root in log c, then Illinois.
-    lo, hi = math.log(c), math.log(c)
-    g_lo = g_hi = math.log(time(c) / T_star)
+
+    # Bracket the root in log c, then secant steps kept inside it.
+    def g(x):
+        return math.log(time(math.exp(x)) / T_star)
+
+    lo = hi = math.log(c)
+    g_lo = g_hi = g(lo)
     while g_lo < 0.0:  # settles too early: slower gains
         lo -= 1.0
-        g_lo = math.log(time(math.exp(lo)) / T_star)
+        g_lo = g(lo)
     while g_hi > 0.0:
         hi += 1.0
-        g_hi = math.log(time(math.exp(hi)) / T_star)
+        g_hi = g(hi)
+    (x0, g0), (x1, g1) = (lo, g_lo), (hi, g_hi)
+    # Stop at 1e-10 relative in time: ten times the flow's own accuracy.
     for _ in range(60):
-        if hi - lo < 1e-13 or g_lo == g_hi:
+        if hi - lo < 1e-10:
             break
-        x = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-        gx = math.log(time(math.exp(x)) / T_star)
-        if abs(gx) < 1e-13:
+        x = x1 - g1 * (x1 - x0) / (g1 - g0) if g1 != g0 else lo
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        gx = g(x)
+        if abs(gx) < 1e-10:
             lo = hi = x
             break
-        if (gx > 0.0) == (g_lo > 0.0):
-            lo, g_lo = x, gx
-            g_hi *= 0.5
+        if gx > 0.0:
+            lo = x
         else:
-            hi, g_hi = x, gx
-            g_lo *= 0.5
+            hi = x
+        (x0, g0), (x1, g1) = (x1, g1), (x, gx)
     c = math.exp(0.5 * (lo + hi))
     return c, time(c)
 
