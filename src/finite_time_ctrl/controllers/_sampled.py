@@ -6,16 +6,21 @@ computed-torque law with feedback :math:`\ddot e = -F(e, \dot e)` is
 sampled at :math:`t_k = kT` and its torque held over the period. At each
 sample the law
 
-1. advances the error by one step of the **implicit Euler** discretization
-   of its own continuous error dynamics (the consistent discretization of
-   Polyakov, Efimov and Brogliato 2019; the implicit sliding-mode schemes
-   of Acary and Brogliato 2010 and Huber, Acary and Brogliato 2016),
+1. advances the error by one **implicit** step of its own continuous
+   error dynamics (the consistent discretization of Polyakov, Efimov and
+   Brogliato 2019; the implicit sliding-mode schemes of Acary and
+   Brogliato 2010 and Huber, Acary and Brogliato 2016): the velocity by
+   implicit Euler, the position by the trapezoid,
 
-   .. math:: \dot e_{k+1}^* = \dot e_k - T\,F(e_k + T\dot e_{k+1}^*,
-             \dot e_{k+1}^*), \qquad e_{k+1}^* = e_k + T\dot e_{k+1}^*,
+   .. math:: \dot e_{k+1}^* = \dot e_k - T\,F(e_{k+1}^*,
+             \dot e_{k+1}^*), \qquad e_{k+1}^* = e_k
+             + \tfrac{T}{2}(\dot e_k + \dot e_{k+1}^*),
 
-   one scalar, monotone equation per joint, solved by a safeguarded
-   secant (Illinois) iteration;
+   the position rule being what a held acceleration does to a double
+   integrator, so that the sampled plant can follow the step (with
+   :math:`e_{k+1}^* = e_k + T\dot e_{k+1}^*` it cannot, and the
+   transient slows by 7 % at 1 ms); one scalar, monotone equation per
+   joint, solved by a safeguarded secant (Illinois) iteration;
 2. chooses the torque, by a few Newton steps on the model's prediction
    of the period (the nominal robot stepped as the plant is), so that the
    predicted output :math:`y = e + \tfrac{T}{2}\dot e` at
@@ -129,12 +134,13 @@ class SampledData:
 
     # -- the pieces ---------------------------------------------------
     def implicit_step(self, e, de, atol=0.0):
-        r"""Return one implicit Euler step of the error dynamics, (e, de).
+        r"""Return one implicit step of the error dynamics, (e, de).
 
-        Solves :math:`x_2' = \dot e - T\,F(e + T x_2', x_2')` per joint
-        and returns :math:`(e + T x_2', x_2')`. The root is bracketed by
-        :math:`\dot e` and :math:`\dot e - T F(e + T\dot e, \dot e)`
-        because :math:`F` is non-decreasing.
+        Solves :math:`x' = \dot e - T\,F(e + \tfrac{T}{2}(\dot e + x'),
+        x')` per joint and returns :math:`(e + \tfrac{T}{2}(\dot e + x'),
+        x')`. The root is bracketed by :math:`\dot e` and :math:`\dot e -
+        T F(e + T\dot e, \dot e)` because :math:`F` is non-decreasing in
+        both arguments.
 
         Args:
             e: Position error, shape (..., nv) [rad].

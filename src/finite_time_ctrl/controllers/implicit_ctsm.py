@@ -19,8 +19,10 @@ class ImplicitCTSM(SampledData, CTSM):
 
     .. math:: \dot e_{k+1} = \dot e_k - T\,[\beta^{-1}\gamma^{-1}
               \mathrm{Sig}(\dot e_{k+1})^{2-\gamma} + k_1 s_{k+1}
-              + k_2 \mathrm{Sig}(s_{k+1})^r],\quad
-              s_{k+1} = e_{k+1} + \beta\,\mathrm{Sig}(\dot e_{k+1})^\gamma,
+              + k_2 \mathrm{Sig}(s_{k+1})^r],
+
+    .. math:: s_{k+1} = e_{k+1} + \beta\,\mathrm{Sig}(\dot e_{k+1})^\gamma,
+              \qquad e_{k+1} = e_k + \tfrac{T}{2}(\dot e_k + \dot e_{k+1}),
 
     the implicit treatment of sliding modes of Acary and Brogliato
     (Systems & Control Letters 59(5), 2010) and Huber, Acary and

@@ -17,7 +17,7 @@ class SampledFIDC(SampledData, FIDC):
     :mod:`~finite_time_ctrl.controllers._sampled`: each period's torque
     is chosen so that the nominal model's predicted output
     :math:`e + \tfrac{T}{2}\dot e` at :math:`t_{k+1}` equals one implicit
-    Euler step of Eq. (9) (the consistent discretization of Polyakov,
+    step of Eq. (9) (the consistent discretization of Polyakov,
     Efimov and Brogliato, SIAM J. Control Optim. 57(1), 2019), with the
     velocity offset the hold forces estimated from the last two periods
     and removed. See docs/theory.md, "Sampled-data control".
