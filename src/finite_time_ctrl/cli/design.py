@@ -78,6 +78,13 @@ def add_parser(sub) -> None:
         "does",
     )
     p.add_argument(
+        "--effort-limits",
+        default=None,
+        metavar="X[,X...]",
+        help="effort limits per joint for --effort-budget [N m] (default: "
+        "the URDF's)",
+    )
+    p.add_argument(
         "--tol",
         type=_positive,
         default=1e-3,
@@ -161,7 +168,7 @@ def run(args) -> int:
     from ..loading import load_robot
     from ..metrics import settling_time
     from ..simulate import simulate
-    from .track import _center_and_span, _trajectory
+    from .track import _center_and_span, _floats, _trajectory
 
     args.out.mkdir(parents=True, exist_ok=True)
     robot = load_robot(
@@ -192,6 +199,12 @@ def run(args) -> int:
         **kw,
     )
     effort = None
+    limits = None
+    if args.effort_limits is not None:
+        limits = np.broadcast_to(
+            _floats(args.effort_limits, "--effort-limits", size=robot.nv),
+            (robot.nv,),
+        )
     if args.effort_budget is not None:
         effort = design.fastest_within_effort(
             robot,
@@ -201,6 +214,7 @@ def run(args) -> int:
             budget=args.effort_budget,
             t_final=t_final,
             dt=args.dt,
+            limits=limits,
         )
         if effort.speedup < 1.0:
             fastest = T_star / effort.speedup

@@ -82,7 +82,8 @@ def effort_limits(robot, budget, limits=None) -> np.ndarray:
         raise SettingError(
             f"an effort budget needs a finite limit > 0 on every joint; "
             f"{source} give {float(lim[i])!r} for joint "
-            f"{robot.velocity_names[i]!r} (index {i}); pass limits="
+            f"{robot.velocity_names[i]!r} (index {i}); give the limits "
+            f"(limits=, or ftc design --effort-limits)"
         )
     return budget * lim
 

@@ -68,6 +68,16 @@ def test_design_writes_gains_that_ftc_track_reads(tmp_path, capsys):
         (["--settle", "0.05", "--effort-budget", "0.01"], "fastest design"),
         (["--settle", "0.5", "--t-final", "0.2"], "--t-final must exceed"),
         (["--settle", "0.5", "--a1", "1.5"], "open interval"),
+        (
+            ["--settle", "0.5", "--effort-budget", "0.5"]
+            + ["--effort-limits", "1,2,3"],
+            "has 3 values but the robot has 2",
+        ),
+        (
+            ["--settle", "0.5", "--effort-budget", "0.5"]
+            + ["--effort-limits", "100,0"],
+            "finite limit > 0",
+        ),
     ],
 )
 def test_design_errors_are_one_line_and_exit_2(argv, match, tmp_path, capsys):
