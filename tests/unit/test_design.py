@@ -21,8 +21,9 @@ R1, R2 = 2.0, A1 + 1  # weights
 def test_settling_time_converges_as_the_step_tolerance_tightens():
     law = ScalarFIDC(50.0, 25.0, A1, A2)
     times = [law.flow(2.0, 0.0, rtol=r) for r in (1e-8, 1e-10, 1e-12)]
-    # RK4 with step doubling: the error falls with rtol; 1e-10 and 1e-12
-    # agree to far better than the 1e-9 the docs claim at 1e-12.
+    # RK4 with step doubling: the error falls with rtol. Measured, 1e-10
+    # and 1e-12 agree to 8e-12 (the docs' "about 1e-11"); 1e-9 bounds it
+    # with margin for another machine's rounding.
     assert abs(times[1] - times[2]) < 1e-9 * times[2]
     assert abs(times[0] - times[2]) < 1e-6 * times[2]
 
