@@ -14,7 +14,8 @@ LAWS = ("FIDC", "IDC", "CTSM", "CFPD+")
 
 
 class ControllerStep:
-    """The torque of one law at one state, as the rollout loop calls it."""
+    """The torque of one law at one state, as the rollout loop calls it
+    (``torques`` on rows of shape (1, n))."""
 
     params = (list(_models.NAMES), list(LAWS))
     param_names = ("robot", "law")
@@ -24,13 +25,14 @@ class ControllerStep:
         self.ctrl = _models.paper_gains(case.robot)[law]
         ref = case.trajectory(1.234)
         self.args = (case.q0, np.full(case.robot.nv, 0.3), ref.q, ref.v, ref.a)
+        self.rows = tuple(x[None] for x in self.args)
 
-    def time_compute_torque(self, robot, law):
-        """The unchecked hot path (what simulate calls)."""
-        self.ctrl.compute_torque(*self.args)
+    def time_torques(self, robot, law):
+        """The unchecked batch law on one row (what simulate calls)."""
+        self.ctrl.torques(*self.rows)
 
     def time_torque_checked(self, robot, law):
-        """The public method: shape checks, then compute_torque."""
+        """The public single-state method: shape checks, then torques."""
         self.ctrl.torque(*self.args)
 
 
@@ -57,22 +59,18 @@ class BareRnea:
 
 class BatchedControllerStep:
     """The torque of one law for N members at once, as simulate_batch
-    computes it (one vectorised law and one ``rneaInParallel``), per
-    member."""
+    computes it (the law on (N, n) arrays and one ``rneaInParallel`` on
+    one thread), per member."""
 
     params = (list(_models.NAMES), ["FIDC"], [256])
     param_names = ("robot", "law", "n_members")
 
     def setup(self, robot, law, n_members):
-        from finite_time_ctrl.batch import _batched_torque, default_threads
-
         case = _models.load(robot)
         ctrl = _models.paper_gains(case.robot)[law]
         n = case.robot.nv
         rng = np.random.default_rng(3)
-        self.torque = _batched_torque(
-            [ctrl] * n_members, default_threads(n_members)
-        )
+        self.torque = ctrl.torques
         ref = case.trajectory(1.234)
         self.args = (
             case.q0 + 0.1 * rng.standard_normal((n_members, n)),
@@ -80,7 +78,6 @@ class BatchedControllerStep:
             np.tile(ref.q, (n_members, 1)),
             np.tile(ref.v, (n_members, 1)),
             np.tile(ref.a, (n_members, 1)),
-            np.empty((n_members, n)),
         )
         self.per = n_members
 

@@ -112,3 +112,27 @@ def exponent_in(
         return float(arr)
     arr.flags.writeable = False  # controllers are immutable
     return arr
+
+
+def signed_power_pd(Kp, Kd, a1, a2, nv: int, where: str):
+    """Return the gains of a law ``Kp Sig(e)^a1 + Kd Sig(de)^a2``.
+
+    ``a2`` defaults to ``2 a1 / (1 + a1)``, the homogeneous choice of
+    Eq. (7); FIDC and CFPD+ both use this form.
+
+    Returns:
+        ``(Kp, Kd, a1, a2)``: two diagonals (nv,) and two floats.
+
+    Raises:
+        GainError: As :func:`diagonal_gain` and :func:`exponent_in`, with
+            both exponents in (0, 1).
+    """
+    a1 = exponent_in(a1, 0.0, 1.0, "a1", where)
+    return (
+        diagonal_gain(Kp, nv, "Kp", where),
+        diagonal_gain(Kd, nv, "Kd", where),
+        a1,
+        2.0 * a1 / (1.0 + a1)
+        if a2 is None
+        else exponent_in(a2, 0.0, 1.0, "a2", where),
+    )

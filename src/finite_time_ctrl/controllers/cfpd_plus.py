@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._sig import sig
-from ._gains import diagonal_gain, exponent_in
+from ._gains import signed_power_pd
 from .base import Controller
 
 _WHERE = "Eq. (19) of [SuZheng2011]"
@@ -55,14 +55,9 @@ class CFPDPlus(Controller):
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""
         super().__init__(robot)
-        nv = robot.nv
-        self.Kp = diagonal_gain(Kp, nv, "Kp", _WHERE)
-        self.Kd = diagonal_gain(Kd, nv, "Kd", _WHERE)
-        self.a1 = exponent_in(a1, 0.0, 1.0, "a1", _WHERE)
-        if a2 is None:
-            self.a2 = 2.0 * self.a1 / (1.0 + self.a1)
-        else:
-            self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
+        self.Kp, self.Kd, self.a1, self.a2 = signed_power_pd(
+            Kp, Kd, a1, a2, robot.nv, _WHERE
+        )
 
     @classmethod
     def default_gains_for(cls, robot, q):

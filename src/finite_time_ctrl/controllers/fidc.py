@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 
 from .._sig import sig
-from ._gains import diagonal_gain, exponent_in
+from ._gains import signed_power_pd
 from .base import InverseDynamicsController
 
 _WHERE = "Eq. (7) of [SuZheng2011]"
@@ -54,15 +54,10 @@ class FIDC(InverseDynamicsController):
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""
         super().__init__(robot)
-        nv = robot.nv
-        self.Kp = diagonal_gain(Kp, nv, "Kp", _WHERE)
-        self.Kd = diagonal_gain(Kd, nv, "Kd", _WHERE)
-        self.a1 = exponent_in(a1, 0.0, 1.0, "a1", _WHERE)
+        self.Kp, self.Kd, self.a1, self.a2 = signed_power_pd(
+            Kp, Kd, a1, a2, robot.nv, _WHERE
+        )
         a2_theory = 2.0 * self.a1 / (1.0 + self.a1)
-        if a2 is None:
-            self.a2 = a2_theory
-        else:
-            self.a2 = exponent_in(a2, 0.0, 1.0, "a2", _WHERE)
         if np.isclose(self.a2, a2_theory, rtol=1e-12, atol=0.0):
             self.homogeneity_degree = self.a1 - 1.0
             self.homogeneity_weights = (2.0, self.a1 + 1.0)
@@ -73,7 +68,7 @@ class FIDC(InverseDynamicsController):
                 f"({_WHERE}): the error dynamics is not homogeneous and the "
                 "finite-time proof of Theorem 1 no longer holds",
                 UserWarning,
-                stacklevel=2,
+                stacklevel=3,  # the caller of FIDC(...), past the metaclass
             )
 
     def acceleration(self, e, de, a_d):
