@@ -151,7 +151,8 @@ def test_settling_time_scales_under_dilation(paper_arm):
 
 
 def test_gain_scaling_speeds_up_the_error_dynamics(paper_arm):
-    """(c^2 Kp, c^(2-a2) Kd) runs e(t) c times faster (EQUATIONS.md)."""
+    """(c^2 Kp, c^(2-a2) Kd) runs e(t) c times faster: if e(t) solves
+    Eq. (9), so does e(c t) with the scaled gains (docs/theory.md)."""
     base = paper_controllers(paper_arm)["FIDC"]
     c = 2.0
     fast = ftc.FIDC(

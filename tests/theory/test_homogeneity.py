@@ -43,7 +43,8 @@ def _residual(ctrl, plant, weights, degree, rng, n=20):
 
 # e'' is the difference of forward dynamics (|M^-1 tau| up to ~1e2) and a_d;
 # both carry ~1e-14 relative round-off, so relative to |e''| ~ 1e-1..1e1 the
-# identity holds to ~1e-11. The rtol of 1e-9 leaves margin.
+# identity holds to ~1e-11; rtol 1e-9 is set two orders above that, so
+# round-off never fails it while a wrong exponent (errors of O(1)) does.
 RTOL = 1e-9
 
 

@@ -13,7 +13,7 @@ from finite_time_ctrl._resources import bundled_robots
 from tests import closed_form as cf
 
 # Eq. (15) entries are O(10) and Pinocchio's recursions add a few tens of
-# round-offs of 2.2e-16 each: 1e-12 is the bound, with margin.
+# round-offs of 2.2e-16 each (about 1e-14): 1e-12 leaves a margin of 100.
 TOL_EQ15 = 1e-12
 
 
