@@ -225,11 +225,7 @@ def as_plant(plant, substeps=None, integrator=None):
             Plant (they configure the PinocchioPlant made from a Robot).
     """
     if isinstance(plant, Robot):
-        return PinocchioPlant(
-            plant,
-            substeps,
-            integrator="rk4" if integrator is None else (integrator),
-        )
+        return PinocchioPlant(plant, substeps, integrator=integrator or "rk4")
     if not isinstance(plant, Plant):
         raise TypeError(
             f"plant must be a finite_time_ctrl.Robot or a Plant (nq, nv and "
