@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ._packages import search_dirs
 from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
@@ -38,6 +39,7 @@ from .validation import (
 #: and over 20 s at nv = 500, and the robot and its checks each need one.
 MAX_NV = 200
 
+
 def load_robot(
     name_or_path,
     *,
@@ -54,8 +56,11 @@ def load_robot(
         name_or_path: A name listed by ``ftc robots`` (``"paper_2dof"``,
             ``"panda"``, ``"ur5"``...), the path of a URDF file, a
             ``pin.Model`` or a ``pin.RobotWrapper``.
-        package_dirs: Extra directories searched for ``package://`` URIs
-            (meshes), after those of a named robot.
+        package_dirs: Where ``package://`` URIs (meshes) are found, after
+            the directories of a named robot: folders that each hold a
+            folder per package, a mapping ``{package_name: folder}`` for a
+            package installed under another name (CLI: ``--package-dir
+            NAME=FOLDER``), or a sequence mixing both.
         locked_joints: Names of joints fixed at their value in
             ``q_locked``; the robot is Pinocchio's reduced model without
             them (e.g. a Panda with its fingers fixed). Locking the joint a
@@ -67,7 +72,9 @@ def load_robot(
             ``<dynamics damping>`` in D of Eq. (1).
         strict: If True a failed physics check raises; if False it warns
             (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
-            model is used anyway. Malformed files always raise.
+            model is used anyway. Malformed files always raise. Links
+            welded to the world (no joint moves them) only warn, even if
+            strict: their inertia never enters the dynamics.
         max_nv: Most velocity coordinates accepted, after locking joints;
             default :data:`MAX_NV`.
 
@@ -81,7 +88,11 @@ def load_robot(
             coordinates, the file is malformed, fails a physics check, has a
             floating base, names a mesh outside its package or its own
             directory (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
-            or a locked joint is unknown.
+            or a locked joint is unknown, or the URDF has no ``<inertial>``
+            at all (a kinematics-only file: the message says where
+            inertial parameters come from).
+        SettingError: If a ``package_dirs`` mapping names an invalid
+            package or a folder that does not exist.
         ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
             shape.
     """
@@ -92,7 +103,7 @@ def load_robot(
     else:
         urdf, name, dirs = _resolve(name_or_path)
         model = None
-    dirs = tuple(str(d) for d in (*dirs, *package_dirs))
+    dirs = tuple(str(d) for d in (*dirs, *search_dirs(package_dirs)))
     if model is None:
         model = _parse_urdf(urdf, dirs, strict)
     else:
@@ -177,6 +188,7 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
     import yourdfpy
 
     root = parse_urdf_xml(path)
+    _refuse_kinematics_only(path, root)
     check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
@@ -204,6 +216,23 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
     check_inertias_match(path, root, model)
     return model
+
+
+def _refuse_kinematics_only(path: Path, root) -> None:
+    """Refuse a URDF without a single ``<inertial>``: no dynamics at all."""
+    if any(link.find("inertial") is not None for link in root.iter("link")):
+        return
+    raise ModelError(
+        f"{path}: no link has an <inertial> element: the file describes "
+        "the kinematics only, and model-based control needs each moving "
+        "link's mass, centre of mass and inertia. Get them from the "
+        "vendor's description package (ROS '<robot>_description', which "
+        "often ships a separate URDF or xacro with inertials), from the "
+        "manufacturer's data sheet, from CAD mass properties (with the "
+        "real materials), or by identification on the robot (excitation "
+        "trajectories and least squares on the regressor, e.g. "
+        "pinocchio.computeJointTorqueRegressor)"
+    )
 
 
 @contextlib.contextmanager

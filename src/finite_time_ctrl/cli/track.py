@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from ._options import add_figure_options
+from ._robot_options import add_robot_options, load_cli_robot
 from .view import _port
 
 TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
@@ -61,12 +62,7 @@ def add_parser(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
-    p.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        help="extra directory for package:// URIs (repeatable)",
-    )
+    add_robot_options(p)
     p.add_argument(
         "--lock",
         action="append",
@@ -197,7 +193,6 @@ def run(args) -> int:
     import numpy as np
 
     from ..exceptions import LimitWarning
-    from ..loading import load_robot
     from ..plants import PinocchioPlant
     from ..report import metrics_document
     from ..simulate import simulate
@@ -205,9 +200,10 @@ def run(args) -> int:
     # The output directory first: a path that cannot be written must fail
     # before the rollout is computed, not after.
     args.out.mkdir(parents=True, exist_ok=True)
-    robot = load_robot(
+    robot = load_cli_robot(
+        "track",
+        args,
         args.robot,
-        package_dirs=args.package_dir,
         locked_joints=args.lock,
         viscous_friction=args.friction,
     )

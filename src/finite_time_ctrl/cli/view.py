@@ -5,6 +5,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ._robot_options import (
+    add_robot_options,
+    package_dirs,
+    printed_model_warnings,
+)
+
 #: Accepted ``--fps`` [frames/s] and ``--speed`` [simulated s per s]: the
 #: number of frames drawn is the rollout's duration times fps / speed, so
 #: both ends are bounded (``--fps 1e9`` or ``--speed 1e-9`` asked for
@@ -37,13 +43,7 @@ def add_parser(sub) -> None:
         metavar="NAME_OR_URDF",
         help="the robot simulated (default: from the rollout's settings)",
     )
-    p.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="directory searched for package:// meshes (repeatable)",
-    )
+    add_robot_options(p)
     p.add_argument(
         "--speed",
         type=lambda text: _in_range(text, SPEED_RANGE),
@@ -134,7 +134,13 @@ def run(args) -> int:
             print(f"ftc view: error: {err}", file=sys.stderr)
             return 2
     first = next(iter(rollouts.values()))
-    robot = robot_for_rollout(first, args.robot, package_dirs=args.package_dir)
+    with printed_model_warnings("view"):
+        robot = robot_for_rollout(
+            first,
+            args.robot,
+            package_dirs=package_dirs(args),
+            strict=not args.lenient,
+        )
     ghost = not args.no_ghost
     traces = not args.no_traces
     if args.html:

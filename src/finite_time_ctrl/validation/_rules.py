@@ -30,11 +30,40 @@ MASS_MATRIX_REL_TOL = 1e-12
 N_MASS_MATRIX_SAMPLES = 8
 
 
+#: What a strict refusal adds: how to override it, and what that risks.
+OVERRIDE_ADVICE = (
+    "to load it anyway, pass strict=False to load_robot (ftc: --lenient), "
+    "at the risk of simulating unphysical dynamics (an indefinite or "
+    "singular M(q), energy created from nothing) and of tracking results "
+    "that no real robot would reproduce"
+)
+
+
 def report(message: str, strict: bool) -> None:
+    """Raise ``message`` if ``strict``, else warn with a ModelWarning.
+
+    A refusal ends with :data:`OVERRIDE_ADVICE`.
+    """
     if strict:
-        raise ModelError(message)
+        raise ModelError(f"{message}; {OVERRIDE_ADVICE}")
     warnings.warn(
         f"{message} (accepted because strict=False)",
+        ModelWarning,
+        stacklevel=4,
+    )
+
+
+def welded(message: str) -> None:
+    """Warn that a check failed on a link no joint moves.
+
+    Such a link is welded to the world through fixed joints: Pinocchio
+    merges its inertia into the fixed base (``model.inertias[0]``), which
+    no term of Eq. (1) reads, so the failure cannot change the dynamics.
+    """
+    warnings.warn(
+        f"{message}; accepted because the link is welded to the world "
+        "(only fixed joints lead to it from the root), so its inertia "
+        "never enters the dynamics",
         ModelWarning,
         stacklevel=4,
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -9,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import ModelError
-from ._rules import AXIS_NORM_TOL, JOINT_TYPES, inertia_violation
+from ._rules import AXIS_NORM_TOL, JOINT_TYPES, inertia_violation, welded
 from ._rules import report as _report
 
 _NUMERIC = {
@@ -184,6 +185,9 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     vectors (to :data:`AXIS_NORM_TOL`); limits are finite where given,
     ``lower <= upper``, effort and velocity >= 0; ``<dynamics>`` damping
     and friction are finite and >= 0; mimic joints name an existing joint.
+    A link welded to the world (:func:`welded_links`) whose mass or
+    inertia fails a check only warns (``ModelWarning``), even when
+    strict: its inertia cannot enter the dynamics.
 
     Args:
         path: The file, for messages.
@@ -221,14 +225,41 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
                 f"{where} mimics {joint.mimic.joint!r}, which is not a joint "
                 f"of the file"
             )
+    fixed = welded_links(robot)
     for link in robot.links:
         if link.inertial is not None:
             _check_inertial(
                 f"{path.name}: link {link.name!r}",
                 link.inertial.mass,
                 link.inertial.inertia,
-                strict,
+                welded
+                if link.name in fixed
+                else functools.partial(_report, strict=strict),
             )
+
+
+def welded_links(robot) -> set[str]:
+    """Return the links welded to the world: no joint moves them.
+
+    The root link and every link reached from it through ``fixed`` joints
+    alone. Pinocchio merges their inertias into the fixed base, which no
+    term of Eq. (1) reads.
+
+    Args:
+        robot: ``yourdfpy.URDF.robot``.
+    """
+    links = {link.name for link in robot.links}
+    children = {joint.child for joint in robot.joints}
+    found = links - children  # the root (the structure check left one)
+    fixed = [j for j in robot.joints if j.type == "fixed"]
+    grew = True
+    while grew:
+        grew = False
+        for joint in fixed:
+            if joint.parent in found and joint.child not in found:
+                found.add(joint.child)
+                grew = True
+    return found
 
 
 def _check_axis(where, axis, strict):
@@ -296,13 +327,14 @@ def _check_limit(where, jtype, limit, strict):
         )
 
 
-def _check_inertial(where, mass, inertia, strict):
+def _check_inertial(where, mass, inertia, complain):
+    """Check one ``<inertial>``; ``complain(message)`` on a soft failure."""
     if mass is None or not math.isfinite(mass):
         raise ModelError(
             f"{where} has mass {mass!r}; a mass must be a finite number >= 0"
         )
     if mass < 0:
-        _report(f"{where} has mass {mass!r}; a mass must be >= 0", strict)
+        complain(f"{where} has mass {mass!r}; a mass must be >= 0")
     inertia = np.asarray(inertia, dtype=float)
     if not np.all(np.isfinite(inertia)):
         raise ModelError(
@@ -310,10 +342,9 @@ def _check_inertial(where, mass, inertia, strict):
         )
     message = inertia_violation(inertia)
     if message:
-        _report(f"{where}: {message}", strict)
+        complain(f"{where}: {message}")
     if mass == 0 and np.any(inertia != 0):
-        _report(
+        complain(
             f"{where} has mass 0 but a non-zero inertia; a body without "
-            f"mass has no rotational inertia (is the mass missing?)",
-            strict,
+            f"mass has no rotational inertia (is the mass missing?)"
         )

@@ -9,7 +9,9 @@ from ..robot import Robot
 from ..rollout import Rollout
 
 
-def robot_for_rollout(rollout: Rollout, robot=None, *, package_dirs=()):
+def robot_for_rollout(
+    rollout: Rollout, robot=None, *, package_dirs=(), strict: bool = True
+):
     """Return the :class:`Robot` to draw ``rollout`` with.
 
     Args:
@@ -19,25 +21,31 @@ def robot_for_rollout(rollout: Rollout, robot=None, *, package_dirs=()):
             if that file exists, else its ``plant`` name if bundled.
         package_dirs: Directories for ``package://`` meshes; the
             rollout's ``plant_package_dirs`` are added.
+        strict: ``load_robot``'s ``strict`` (False: a URDF failing a
+            physics check loads with a warning).
 
     Raises:
         RobotNotFoundError: If the robot cannot be found; pass ``robot``.
     """
+    from .._packages import search_dirs
     from ..loading import load_robot
 
     if isinstance(robot, Robot):
         return robot
     settings = rollout.settings
-    dirs = [*package_dirs, *settings.get("plant_package_dirs", ())]
+    dirs = [
+        *search_dirs(package_dirs),
+        *settings.get("plant_package_dirs", ()),
+    ]
     if robot is not None:
-        return load_robot(robot, package_dirs=dirs)
+        return load_robot(robot, package_dirs=dirs, strict=strict)
     urdf = settings.get("plant_urdf")
     if urdf and Path(urdf).is_file():
-        return load_robot(urdf, package_dirs=dirs)
+        return load_robot(urdf, package_dirs=dirs, strict=strict)
     name = settings.get("plant")
     try:
         if name:
-            return load_robot(name, package_dirs=dirs)
+            return load_robot(name, package_dirs=dirs, strict=strict)
     except RobotNotFoundError:
         pass
     raise RobotNotFoundError(
