@@ -47,6 +47,7 @@ def load_robot(
     locked_joints=(),
     q_locked=None,
     viscous_friction=None,
+    armature=None,
     strict: bool = True,
     max_nv: int = MAX_NV,
 ) -> Robot:
@@ -69,7 +70,13 @@ def load_robot(
             locked, shape (nq,) of the full model; neutral if omitted.
         viscous_friction: Viscous friction per velocity of the (reduced)
             robot, shape (nv,) or a scalar [N m s/rad], added to the URDF's
-            ``<dynamics damping>`` in D of Eq. (1).
+            ``<dynamics damping>`` in D of Eq. (1). The URDF's Coulomb
+            ``<dynamics friction>`` is modelled too
+            (:attr:`~finite_time_ctrl.Robot.coulomb_friction`).
+        armature: Rotor inertia reflected through the gearbox, per
+            velocity of the (reduced) robot, shape (nv,) or a scalar
+            [kg m^2]: written to Pinocchio's ``model.armature``, which
+            adds it to the diagonal of M(q) in every dynamics call.
         strict: If True a failed physics check raises; if False it warns
             (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
             model is used anyway. Malformed files always raise. Links
@@ -93,8 +100,8 @@ def load_robot(
             inertial parameters come from).
         SettingError: If a ``package_dirs`` mapping names an invalid
             package or a folder that does not exist.
-        ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
-            shape.
+        ShapeError: If ``q_locked``, ``viscous_friction`` or ``armature``
+            has the wrong shape.
     """
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
@@ -114,24 +121,16 @@ def load_robot(
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
     _check_size(model, max_nv)
+    if armature is not None:
+        model.armature = np.array(model.armature, dtype=float) + (
+            _per_velocity(armature, model.nv, "armature", "kg m^2")
+        )
     check_model(model, strict=strict)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
-        f = np.asarray(viscous_friction, dtype=float)
-        if f.ndim == 0:
-            f = np.full(model.nv, float(f))
-        if f.shape != (model.nv,):
-            raise ShapeError(
-                f"viscous_friction has shape {f.shape} but the robot has "
-                f"nv={model.nv}; expected a scalar or shape ({model.nv},)"
-            )
-        if not np.all(np.isfinite(f) & (f >= 0)):
-            i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
-            raise ModelError(
-                f"viscous_friction must be finite and >= 0 [N m s/rad]; got "
-                f"viscous_friction[{i}]={float(f[i])!r}"
-            )
-        damping = damping + f
+        damping = damping + _per_velocity(
+            viscous_friction, model.nv, "viscous_friction", "N m s/rad"
+        )
     # How to build this robot again: a Robot with mimic joints pickles
     # through it (Pinocchio cannot, see Robot.__getstate__).
     recipe = None
@@ -143,6 +142,7 @@ def load_robot(
             locked_joints=tuple(locked_joints),
             q_locked=None if q_locked is None else np.array(q_locked),
             viscous_friction=viscous_friction,
+            armature=armature,
             strict=strict,
             max_nv=max_nv,
         )
@@ -154,6 +154,25 @@ def load_robot(
         damping=damping,
         recipe=recipe,
     )
+
+
+def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
+    """Return a scalar or (nv,) option as (nv,), finite and >= 0."""
+    f = np.asarray(value, dtype=float)
+    if f.ndim == 0:
+        f = np.full(nv, float(f))
+    if f.shape != (nv,):
+        raise ShapeError(
+            f"{name} has shape {f.shape} but the robot has nv={nv}; "
+            f"expected a scalar or shape ({nv},)"
+        )
+    if not np.all(np.isfinite(f) & (f >= 0)):
+        i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
+        raise ModelError(
+            f"{name} must be finite and >= 0 [{unit}]; got "
+            f"{name}[{i}]={float(f[i])!r}"
+        )
+    return f
 
 
 def _check_size(model: pin.Model, max_nv: int) -> None:

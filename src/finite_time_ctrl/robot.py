@@ -6,7 +6,16 @@ Pinocchio computes :math:`M` (CRBA), :math:`C` (``computeCoriolisMatrix``),
 :math:`g` (``computeGeneralizedGravity``) and, in one O(n) pass,
 ``rnea(q, v, a) = M a + C v + g``. It applies no joint damping itself: the
 URDF's ``<dynamics damping>`` is read into ``model.damping`` and the term
-:math:`D \dot q` is added here, in both directions of the dynamics.
+:math:`D \dot q` is added here, in both directions of the dynamics. So is
+the URDF's Coulomb ``<dynamics friction>`` (``model.friction``), beyond the
+paper's Eq. (1), as the regularised model
+
+.. math:: \tau_{f,i} = F_{c,i} \tanh(\dot q_i / v_s)
+
+with the regularisation velocity :math:`v_s` = :attr:`Robot.coulomb_velocity`
+(see ``docs/real_robots.md``). Joint armature (rotor inertia reflected through
+the gearbox) lives in ``model.armature``; Pinocchio adds it to the diagonal of
+M(q) in CRBA, RNEA and ABA.
 
 The two directions of the dynamics take one state or a batch of N states
 (one row each). A batch runs through Pinocchio's ``rneaInParallel`` and
@@ -18,17 +27,24 @@ Both give the same numbers, bit for bit, on pin 4.1.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from ._threads import batch_threads
-from .exceptions import ShapeError
+from .exceptions import ModelError, ShapeError
 from .validation import refuse_floating_base
 
 #: Pinocchio's short name of a mimic joint (``JointModel.shortname()``).
 MIMIC_JOINT = "JointModelMimic"
+
+#: Default regularisation velocity of the Coulomb friction model [rad/s]:
+#: below it friction acts as a viscous term of slope F_c / v_s. Smaller is
+#: closer to stick-slip and stiffer: the plant's automatic substeps grow as
+#: 1 / v_s (see Robot.damping_rate).
+COULOMB_VELOCITY = 1e-2
 
 # The world-frame ABA: the one abaInParallel runs, so that one state and a
 # batch give the same bits (pin.aba's default, the local frame, differs
@@ -63,6 +79,7 @@ class Robot:
         urdf_path: str | Path | None = None,
         package_dirs=(),
         damping=None,
+        coulomb_friction=None,
         recipe=None,
     ):
         """Wrap ``model``.
@@ -76,6 +93,9 @@ class Robot:
             damping: Viscous damping per velocity, shape (nv,)
                 [N m s/rad]; defaults to the URDF's ``<dynamics damping>``
                 as parsed by Pinocchio into ``model.damping``.
+            coulomb_friction: Coulomb friction per velocity, shape (nv,)
+                [N m]; defaults to the URDF's ``<dynamics friction>``
+                (``model.friction``).
             recipe: A picklable callable that builds this robot again
                 (what :func:`~finite_time_ctrl.load_robot` was called
                 with). A robot with mimic joints pickles through it:
@@ -102,6 +122,10 @@ class Robot:
         if damping is None:
             damping = np.array(model.damping, dtype=float)
         self.damping = damping
+        if coulomb_friction is None:
+            coulomb_friction = np.array(model.friction, dtype=float)
+        self.coulomb_friction = coulomb_friction
+        self.coulomb_velocity = COULOMB_VELOCITY
 
     @property
     def damping(self) -> np.ndarray:
@@ -114,6 +138,61 @@ class Robot:
         damping.flags.writeable = False  # change it by assignment
         self._damping = damping
         self._has_damping = bool(np.any(damping != 0.0))
+
+    @property
+    def coulomb_friction(self) -> np.ndarray:
+        r"""Coulomb friction per velocity, shape (nv,), [N m].
+
+        Modelled as :math:`F_c \tanh(\dot q / v_s)` in both directions
+        of the dynamics; set it to zeros on a controller's robot to turn
+        the compensation off.
+        """
+        return self._coulomb
+
+    @coulomb_friction.setter
+    def coulomb_friction(self, value):
+        value = np.asarray(value, dtype=float)
+        if value.ndim == 0:
+            value = np.full(self.nv, float(value))
+        coulomb = self._vector(value, self.nv, "coulomb_friction").copy()
+        if not np.all(np.isfinite(coulomb) & (coulomb >= 0)):
+            i = int(np.argmax(~(np.isfinite(coulomb) & (coulomb >= 0))))
+            raise ModelError(
+                f"coulomb_friction must be finite and >= 0 [N m]; got "
+                f"coulomb_friction[{i}]={float(coulomb[i])!r}"
+            )
+        coulomb.flags.writeable = False
+        self._coulomb = coulomb
+        self._has_coulomb = bool(np.any(coulomb != 0.0))
+
+    @property
+    def coulomb_velocity(self) -> float:
+        """Regularisation velocity of the Coulomb model, > 0 [rad/s]."""
+        return self._coulomb_velocity
+
+    @coulomb_velocity.setter
+    def coulomb_velocity(self, value):
+        value = float(value)
+        if not (math.isfinite(value) and value > 0):
+            raise ModelError(
+                f"coulomb_velocity must be a finite number > 0 [rad/s]; "
+                f"got coulomb_velocity={value!r}"
+            )
+        self._coulomb_velocity = value
+
+    @property
+    def armature(self) -> np.ndarray:
+        """Rotor inertia per velocity, shape (nv,), [kg m^2] (read-only).
+
+        Pinocchio's ``model.armature``, set by ``load_robot(armature=)``.
+        """
+        out = np.array(self.model.armature, dtype=float)
+        out.flags.writeable = False
+        return out
+
+    def _friction(self, V):
+        """Coulomb friction torque at velocities V (N, nv), regularised."""
+        return self._coulomb * np.tanh(V / self._coulomb_velocity)
 
     def __getstate__(self):
         """Pickle without the ModelPools (rebuilt when needed).
@@ -134,6 +213,8 @@ class Robot:
                 "recipe": self.recipe,
                 "name": self.name,
                 "damping": self.damping,
+                "coulomb_friction": self.coulomb_friction,
+                "coulomb_velocity": self.coulomb_velocity,
             }
         state = self.__dict__.copy()
         state["_pools"] = {}
@@ -145,6 +226,8 @@ class Robot:
             self.__dict__.update(state["recipe"]().__dict__)
             self.name = state["name"]
             self.damping = state["damping"]
+            self.coulomb_friction = state["coulomb_friction"]
+            self.coulomb_velocity = state["coulomb_velocity"]
             return
         self.__dict__.update(state)
 
@@ -237,7 +320,7 @@ class Robot:
         return pin.computeGeneralizedGravity(self.model, self.data, self._q(q))
 
     def nonlinear_effects(self, q, v) -> np.ndarray:
-        """Return C(q, v) v + D v + g(q), shape (nv,), [N m].
+        """Return C(q, v) v + D v + g(q) + Coulomb friction, (nv,), [N m].
 
         Args:
             q: Configuration, shape (nq,).
@@ -245,15 +328,18 @@ class Robot:
         """
         v = self._v(v, "v")
         h = pin.nonLinearEffects(self.model, self.data, self._q(q), v)
-        return h + self.damping * v
+        h = h + self.damping * v
+        if self._has_coulomb:
+            h = h + self._friction(v)
+        return h
 
     # ------------------------------------------------------------------
     # The two directions of Eq. (1), one state or a batch
     def inverse_dynamics(self, q, v, a) -> np.ndarray:
         """Return the torque of Eq. (1) for an acceleration [N m].
 
-        One RNEA call per state plus the damping term: ``rnea(q, v, a) +
-        D v``.
+        One RNEA call per state plus the damping and Coulomb friction
+        terms: ``rnea(q, v, a) + D v + F_c tanh(v / v_s)``.
 
         Args:
             q: Configuration, shape (nq,) or a batch (N, nq).
@@ -308,7 +394,7 @@ class Robot:
         return out[0] if single else out
 
     def _inverse_dynamics(self, Q, V, A):
-        """``rnea + D v`` on (N, ·) float arrays, unchecked; (N, nv)."""
+        """``rnea + D v`` (+ friction) on (N, ·) arrays, unchecked."""
         if Q.shape[0] == 1:
             tau = pin.rnea(self.model, self.data, Q[0], V[0], A[0])[None]
         else:
@@ -317,6 +403,8 @@ class Robot:
             pin.rneaInParallel(n_threads, pool, Q.T, V.T, A.T, tau.T)
         if self._has_damping:
             tau += self._damping * V
+        if self._has_coulomb:
+            tau += self._friction(V)
         return tau
 
     def _forward_dynamics(self, Q, V, TAU):
@@ -327,6 +415,8 @@ class Robot:
         """
         if self._has_damping:
             TAU = TAU - self._damping * V
+        if self._has_coulomb:
+            TAU = TAU - self._friction(V)
         model, data = self.model, self.data
         if self.has_mimic:
             crba, nle = pin.crba, pin.nonLinearEffects
@@ -367,11 +457,30 @@ class Robot:
         """
         if not self._has_damping:
             return 0.0
+        return self._relaxation_rate(self.damping, q)
+
+    def dissipation_rate(self, q=None) -> float:
+        r"""Return the fastest relaxation rate of damping and friction [1/s].
+
+        As :meth:`damping_rate` with :math:`D + F_c / v_s`: the Coulomb
+        model's slope at rest counts as damping. It bounds the step of an
+        explicit integrator (:class:`~finite_time_ctrl.plants.PinocchioPlant`
+        picks its substeps from it).
+
+        Args:
+            q: Configuration, shape (nq,); neutral if omitted.
+        """
+        if not (self._has_damping or self._has_coulomb):
+            return 0.0
+        slope = self.damping + self._coulomb / self._coulomb_velocity
+        return self._relaxation_rate(slope, q)
+
+    def _relaxation_rate(self, D, q) -> float:
         M = self.mass_matrix(self.neutral() if q is None else q)
         L = np.linalg.cholesky(M)
         Linv = np.linalg.inv(L)
         # M^-1 D is similar to the symmetric L^-1 D L^-T.
-        S = Linv @ (self.damping[:, None] * Linv.T)
+        S = Linv @ (D[:, None] * Linv.T)
         return float(np.linalg.eigvalsh(S)[-1])
 
     # ------------------------------------------------------------------

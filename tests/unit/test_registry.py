@@ -99,6 +99,10 @@ def _floor_error(robot, dt):
 @pytest.mark.parametrize("name", ["paper_2dof", *ARMS])
 def test_fidc_tracks_every_arm_down_to_the_sampling_floor(name):
     robot = ftc.load_robot(name)
+    # The sampling floor of the viscous model: the URDF's Coulomb friction
+    # (xarm7, z1, talos_arm) sticks the joints at velocity reversals, a
+    # separate real condition (tests/unit/test_friction_armature.py).
+    robot.coulomb_friction = 0.0
     # The period must resolve the URDF damping's fastest relaxation
     # (rate * dt <= 0.25), else the torque held over a period cannot
     # compensate D v; xarm7's Gazebo damping needs dt ~ 16 us.

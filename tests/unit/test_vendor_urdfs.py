@@ -99,9 +99,7 @@ _OBJ = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n"
 
 
 def _with_mesh(uri: str) -> str:
-    visual = (
-        f'<visual><geometry><mesh filename="{uri}"/></geometry></visual>'
-    )
+    visual = f'<visual><geometry><mesh filename="{uri}"/></geometry></visual>'
     link = '<link name="upper">'
     return arm_urdf().replace(link, link + visual, 1)
 
@@ -111,7 +109,9 @@ def _renamed_package(tmp_path):
     folder = tmp_path / "install" / "kuka_kr16"
     (folder / "meshes").mkdir(parents=True)
     (folder / "meshes" / "link.obj").write_text(_OBJ)
-    urdf = write(tmp_path, _with_mesh("package://kr16_support/meshes/link.obj"))
+    urdf = write(
+        tmp_path, _with_mesh("package://kr16_support/meshes/link.obj")
+    )
     return urdf, folder
 
 

@@ -76,6 +76,12 @@ def add_parser(sub) -> None:
         default=None,
         help="viscous friction added on every joint [N m s/rad]",
     )
+    p.add_argument(
+        "--armature",
+        default=None,
+        metavar="X[,X...]",
+        help="rotor inertia per joint (or one for all) added to M(q) [kg m^2]",
+    )
     p.add_argument("--controller", choices=list(controllers), default="fidc")
     p.add_argument(
         "--gains", type=Path, default=None, help="TOML or JSON file of gains"
@@ -206,6 +212,11 @@ def run(args) -> int:
         args.robot,
         locked_joints=args.lock,
         viscous_friction=args.friction,
+        armature=(
+            None
+            if args.armature is None
+            else _floats(args.armature, "--armature")
+        ),
     )
     center, span = _center_and_span(robot)
     trajectory = _trajectory(args, robot, center, span)

@@ -31,9 +31,10 @@ class PinocchioPlant:
     Args:
         robot: The simulated robot.
         substeps: Integrator steps per control period, an integer >= 1;
-            ``None`` picks the fewest for which the fastest damping mode
-            (:meth:`~finite_time_ctrl.Robot.damping_rate`) stays within the
-            integrator's stability interval with a margin, ``h * rate <=
+            ``None`` picks the fewest for which the fastest dissipation
+            mode, damping and regularised Coulomb friction (rate
+            :meth:`~finite_time_ctrl.Robot.dissipation_rate`), stays within
+            the integrator's stability interval with a margin, ``h * rate <=
             0.72 * bound`` (2 for RK4).
         integrator: ``"rk4"``, ``"midpoint"``, ``"euler"`` or an
             :class:`~finite_time_ctrl.integrators.Integrator`.
@@ -80,15 +81,17 @@ class PinocchioPlant:
         if self._substeps is not None:
             return self._substeps
         if self._rate is None:
-            self._rate = self.robot.damping_rate()
+            self._rate = self.robot.dissipation_rate()
         bound = _STABILITY_MARGIN * self.integrator.real_stability_bound
         n = max(1, math.ceil(self._rate * dt / bound))
         if n > MAX_SUBSTEPS:
             raise SettingError(
-                f"the damping of {self.robot.name!r} relaxes velocities at "
+                f"the damping and friction of {self.robot.name!r} relax "
+                f"velocities at "
                 f"{self._rate:.3g} 1/s: dt={dt:g} s would need {n} "
                 f"substeps, more than MAX_SUBSTEPS={MAX_SUBSTEPS}; lower "
-                f"dt, or check the URDF's <dynamics damping>"
+                f"dt, or check the URDF's <dynamics damping> and friction "
+                f"(a larger Robot.coulomb_velocity makes friction softer)"
             )
         return n
 
