@@ -151,6 +151,14 @@ def add_parser(sub) -> None:
         "the plant's damping to be integrated stably)",
     )
     p.add_argument(
+        "--plant",
+        choices=("pinocchio", "mujoco"),
+        default="pinocchio",
+        help="simulator: Pinocchio's RK4 (default) or MuJoCo's default "
+        "integrator on the same URDF (pip install "
+        '"finite_time_ctrl[mujoco]"; --substeps: mj_step calls per period)',
+    )
+    p.add_argument(
         "--saturate",
         action="store_true",
         help="clip torques to the URDF effort limits",
@@ -224,7 +232,14 @@ def run(args) -> int:
     controller = _controller(args, robot, q_ref0)
     offset = np.minimum(args.initial_offset, 0.25 * span)
     q0 = robot.integrate(q_ref0, offset)
-    plant = PinocchioPlant(robot, substeps=args.substeps)
+    if args.plant == "mujoco":
+        from ..plants import MuJoCoPlant
+
+        plant = MuJoCoPlant(
+            robot, substeps=args.substeps or 1, integrator="euler"
+        )
+    else:
+        plant = PinocchioPlant(robot, substeps=args.substeps)
     rate = robot.damping_rate(q0)
     if rate * args.dt > 0.25:
         print(

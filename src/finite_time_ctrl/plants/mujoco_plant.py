@@ -1,0 +1,197 @@
+"""MuJoCo as a plant: the same URDF simulated by another engine.
+
+Optional: ``pip install "finite_time_ctrl[mujoco]"``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from ..exceptions import ModelError, SettingError
+from ..robot import Robot
+from .pinocchio_plant import _check_substeps
+
+#: MuJoCo integrators by the name ``MuJoCoPlant`` takes.
+INTEGRATORS = ("rk4", "euler", "implicit", "implicitfast")
+
+
+def _mujoco():
+    try:
+        import mujoco
+    except ImportError:
+        raise ImportError(
+            'MuJoCoPlant needs MuJoCo: pip install "finite_time_ctrl[mujoco]"'
+        ) from None
+    return mujoco
+
+
+class MuJoCoPlant:
+    r"""A :class:`~finite_time_ctrl.Robot`'s URDF simulated by MuJoCo.
+
+    The MuJoCo model is compiled from the robot's URDF with every
+    ``<visual>`` and ``<collision>`` removed (MuJoCo cannot read every mesh
+    format, and the plant has no contact), static bodies kept apart
+    (``fusestatic="false"``) and the inertias taken from ``<inertial>``.
+    Joints are mapped to the robot's velocity coordinates by name; URDF
+    joints the robot does not have (locked by ``locked_joints``) are welded
+    at 0. The robot's damping, armature and gravity are written into the
+    MuJoCo model; its Coulomb friction becomes MuJoCo's ``frictionloss``,
+    MuJoCo's own (constraint-based) friction model, not the tanh model of
+    :class:`~finite_time_ctrl.plants.PinocchioPlant`. Contact is disabled.
+
+    The torque is applied as ``qfrc_applied``, held over the period, and
+    each period is ``substeps`` calls of ``mj_step`` with MuJoCo's
+    integrator (``"rk4"``: classical RK4, as ``PinocchioPlant``'s;
+    ``"euler"``, MuJoCo's default, semi-implicit in the damping;
+    ``"implicit"``, ``"implicitfast"``).
+
+    Args:
+        robot: The simulated robot, loaded from a URDF.
+        substeps: ``mj_step`` calls per control period, in
+            [1, MAX_SUBSTEPS] (default 1).
+        integrator: One of :data:`INTEGRATORS`.
+
+    Raises:
+        ImportError: If MuJoCo is not installed (the message says how).
+        SettingError: If ``substeps`` or ``integrator`` is invalid.
+        ModelError: If the robot has no URDF, has joints whose
+            configuration is not a plain coordinate (continuous, mimic), or
+            MuJoCo cannot compile it.
+    """
+
+    def __init__(self, robot: Robot, substeps: int = 1, *, integrator="rk4"):
+        """Compile the MuJoCo model (see the class docstring)."""
+        mujoco = _mujoco()
+        if not isinstance(robot, Robot):
+            raise TypeError(
+                f"MuJoCoPlant simulates a finite_time_ctrl.Robot; got "
+                f"{type(robot).__name__}"
+            )
+        if integrator not in INTEGRATORS:
+            raise SettingError(
+                f"integrator must be one of {', '.join(INTEGRATORS)}; got "
+                f"integrator={integrator!r}"
+            )
+        if robot.urdf_path is None:
+            raise ModelError(
+                f"MuJoCoPlant builds its model from a URDF; {robot.name!r} "
+                "has none (load it with load_robot(path))"
+            )
+        if not robot.is_euclidean or robot.has_mimic:
+            raise ModelError(
+                f"MuJoCoPlant maps revolute and prismatic joints one to one; "
+                f"{robot.name!r} has continuous or mimic joints (lock them "
+                "with locked_joints=, or use PinocchioPlant)"
+            )
+        self.robot = robot
+        self.integrator = integrator
+        self._substeps = _check_substeps(substeps)
+        self.model = _compile(mujoco, robot)
+        self.data = mujoco.MjData(self.model)
+        self._mj_step = mujoco.mj_step
+        self._qadr, self._vadr = _map_joints(mujoco, self.model, robot)
+        m = self.model
+        m.opt.integrator = getattr(
+            mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}"
+        )
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+        m.opt.gravity[:] = robot.model.gravity.linear
+        m.dof_damping[:] = 0.0
+        m.dof_damping[self._vadr] = robot.damping
+        m.dof_armature[:] = 0.0
+        m.dof_armature[self._vadr] = robot.armature
+        m.dof_frictionloss[:] = 0.0
+        m.dof_frictionloss[self._vadr] = robot.coulomb_friction
+
+    @property
+    def nq(self) -> int:
+        """Size of the configuration."""
+        return self.robot.nq
+
+    @property
+    def nv(self) -> int:
+        """Size of the velocity."""
+        return self.robot.nv
+
+    def step(self, q, v, tau, dt):
+        """Return (q, v) one period ``dt`` later, shapes (N, nq), (N, nv)."""
+        m, d, n = self.model, self.data, self._substeps
+        m.opt.timestep = dt / n
+        qadr, vadr = self._qadr, self._vadr
+        q_out, v_out = np.empty(q.shape), np.empty(v.shape)
+        for i in range(q.shape[0]):
+            d.qpos[:] = 0.0
+            d.qvel[:] = 0.0
+            d.qacc_warmstart[:] = 0.0
+            d.qfrc_applied[:] = 0.0
+            d.qpos[qadr] = q[i]
+            d.qvel[vadr] = v[i]
+            d.qfrc_applied[vadr] = tau[i]
+            for _ in range(n):
+                self._mj_step(m, d)
+            q_out[i], v_out[i] = d.qpos[qadr], d.qvel[vadr]
+        return q_out, v_out
+
+    def __repr__(self) -> str:
+        """Show the robot, substeps and integrator."""
+        return (
+            f"MuJoCoPlant({self.robot!r}, substeps={self._substeps}, "
+            f"integrator={self.integrator!r})"
+        )
+
+
+def _mujoco_urdf(robot: Robot) -> str:
+    """The robot's URDF without geometry, with locked joints welded."""
+    root = ET.parse(robot.urdf_path).getroot()
+    for link in root.iter("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    keep = set(robot.joint_names)
+    for joint in root.iter("joint"):
+        if joint.get("type") != "fixed" and joint.get("name") not in keep:
+            joint.set("type", "fixed")
+            for tag in ("mimic", "limit", "axis", "dynamics"):
+                for el in joint.findall(tag):
+                    joint.remove(el)
+    for el in root.findall("mujoco"):
+        root.remove(el)
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(
+        extension,
+        "compiler",
+        discardvisual="true",
+        fusestatic="false",
+        inertiafromgeom="false",
+        balanceinertia="false",
+    )
+    return ET.tostring(root, encoding="unicode")
+
+
+def _compile(mujoco, robot):
+    try:
+        return mujoco.MjModel.from_xml_string(_mujoco_urdf(robot))
+    except ValueError as err:
+        raise ModelError(
+            f"MuJoCo cannot compile {robot.name!r} from "
+            f"{robot.urdf_path}: {err}"
+        ) from err
+
+
+def _map_joints(mujoco, model, robot):
+    """Return MuJoCo's qpos and dof addresses of each robot velocity."""
+    qadr = np.empty(robot.nv, dtype=int)
+    vadr = np.empty(robot.nv, dtype=int)
+    pin_model = robot.model
+    for name in robot.joint_names:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0:
+            raise ModelError(
+                f"MuJoCo's model of {robot.name!r} has no joint {name!r}"
+            )
+        k = pin_model.joints[pin_model.getJointId(name)].idx_v
+        qadr[k] = model.jnt_qposadr[jid]
+        vadr[k] = model.jnt_dofadr[jid]
+    return qadr, vadr
