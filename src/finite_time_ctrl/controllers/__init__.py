@@ -2,25 +2,36 @@
 
 FIDC and the three it is compared with (IDC, CTSM, CFPD+), and PID, a
 stateful computed-torque law beyond the paper. Every class that declares a
-``cli_name`` is in :mod:`~finite_time_ctrl.controllers.registry`.
+``cli_name`` is in :mod:`~finite_time_ctrl.controllers.registry`. Real
+conditions wrap any of them (:class:`ControllerWrapper`): sensing
+(:class:`NoisySensors`), delay (:class:`TorqueDelay`) and a torque-rate
+limit (:class:`TorqueRateLimit`).
 """
 
+from ._wrapper import ControllerWrapper
 from .base import Controller, InverseDynamicsController
 from .cfpd_plus import CFPDPlus
 from .ctsm import CTSM
+from .delayed import TorqueDelay
 from .fidc import FIDC
 from .idc import IDC
 from .pid import PID
+from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
+from .sensing import NoisySensors
 
 __all__ = [
     "CFPDPlus",
     "CTSM",
     "Controller",
+    "ControllerWrapper",
     "FIDC",
     "IDC",
     "InverseDynamicsController",
+    "NoisySensors",
     "PID",
+    "TorqueDelay",
+    "TorqueRateLimit",
     "controller_class",
     "registered",
 ]

@@ -7,7 +7,14 @@ class of your own with ``nq``, ``nv`` and ``step`` fits the same slot.
 """
 
 from .base import Plant
+from .disturbed import DisturbedPlant
 from .mujoco_plant import MuJoCoPlant
 from .pinocchio_plant import MAX_SUBSTEPS, PinocchioPlant
 
-__all__ = ["MAX_SUBSTEPS", "MuJoCoPlant", "Plant", "PinocchioPlant"]
+__all__ = [
+    "MAX_SUBSTEPS",
+    "DisturbedPlant",
+    "MuJoCoPlant",
+    "Plant",
+    "PinocchioPlant",
+]
