@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from ._options import add_figure_options
+from ._robot_options import add_robot_options, load_cli_robot
 from .view import _port
 
 TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
@@ -61,12 +62,7 @@ def add_parser(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
-    p.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        help="extra directory for package:// URIs (repeatable)",
-    )
+    add_robot_options(p)
     p.add_argument(
         "--lock",
         action="append",
@@ -79,6 +75,12 @@ def add_parser(sub) -> None:
         type=float,
         default=None,
         help="viscous friction added on every joint [N m s/rad]",
+    )
+    p.add_argument(
+        "--armature",
+        default=None,
+        metavar="X[,X...]",
+        help="rotor inertia per joint (or one for all) added to M(q) [kg m^2]",
     )
     p.add_argument("--controller", choices=list(controllers), default="fidc")
     p.add_argument(
@@ -149,6 +151,14 @@ def add_parser(sub) -> None:
         "the plant's damping to be integrated stably)",
     )
     p.add_argument(
+        "--plant",
+        choices=("pinocchio", "mujoco"),
+        default="pinocchio",
+        help="simulator: Pinocchio's RK4 (default) or MuJoCo's default "
+        "integrator on the same URDF (pip install "
+        '"finite_time_ctrl[mujoco]"; --substeps: mj_step calls per period)',
+    )
+    p.add_argument(
         "--saturate",
         action="store_true",
         help="clip torques to the URDF effort limits",
@@ -197,7 +207,6 @@ def run(args) -> int:
     import numpy as np
 
     from ..exceptions import LimitWarning
-    from ..loading import load_robot
     from ..plants import PinocchioPlant
     from ..report import metrics_document
     from ..simulate import simulate
@@ -205,11 +214,17 @@ def run(args) -> int:
     # The output directory first: a path that cannot be written must fail
     # before the rollout is computed, not after.
     args.out.mkdir(parents=True, exist_ok=True)
-    robot = load_robot(
+    robot = load_cli_robot(
+        "track",
+        args,
         args.robot,
-        package_dirs=args.package_dir,
         locked_joints=args.lock,
         viscous_friction=args.friction,
+        armature=(
+            None
+            if args.armature is None
+            else _floats(args.armature, "--armature")
+        ),
     )
     center, span = _center_and_span(robot)
     trajectory = _trajectory(args, robot, center, span)
@@ -217,7 +232,14 @@ def run(args) -> int:
     controller = _controller(args, robot, q_ref0)
     offset = np.minimum(args.initial_offset, 0.25 * span)
     q0 = robot.integrate(q_ref0, offset)
-    plant = PinocchioPlant(robot, substeps=args.substeps)
+    if args.plant == "mujoco":
+        from ..plants import MuJoCoPlant
+
+        plant = MuJoCoPlant(
+            robot, substeps=args.substeps or 1, integrator="euler"
+        )
+    else:
+        plant = PinocchioPlant(robot, substeps=args.substeps)
     rate = robot.damping_rate(q0)
     if rate * args.dt > 0.25:
         print(
