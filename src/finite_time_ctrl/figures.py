@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .outputs import atomic_write
+
 #: (figure number, kind, controllers drawn, title, paper's y-ranges per link)
 PAPER_FIGURES = (
     (
@@ -150,7 +152,7 @@ def paper_figures(
         fig.suptitle(f"Fig. {number}. {title}", fontsize=11)
         fig.tight_layout()
         path = out_dir / f"fig{number:02d}.{fmt}"
-        fig.savefig(path, dpi=dpi)
+        atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
         plt.close(fig)
         paths.append(path)
     return paths

@@ -95,12 +95,23 @@ class Rollout:
     def save(self, path) -> Path:
         """Write the rollout to a ``.npz`` file; :meth:`load` reads it back.
 
+        The file is written under a temporary name in the same directory
+        and renamed into place
+        (:func:`~finite_time_ctrl.outputs.atomic_write`): an interrupted or
+        failed save (a full disk) leaves the previous file at ``path``
+        intact.
+
         Args:
             path: Destination; ``.npz`` is appended if missing.
 
         Returns:
             The path written.
+
+        Raises:
+            OSError: If the file cannot be written; ``path`` is untouched.
         """
+        from .outputs import atomic_write
+
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
@@ -114,8 +125,10 @@ class Rollout:
         arrays = {name: getattr(self, name) for name in _ARRAYS}
         if self.saturated is not None:
             arrays["saturated"] = self.saturated
-        np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
-        return path
+        meta_array = np.array(json.dumps(meta))
+        return atomic_write(
+            path, lambda f: np.savez(f, meta=meta_array, **arrays)
+        )
 
     @classmethod
     def load(cls, path, *, max_bytes: int | None = None) -> Rollout:

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .outputs import atomic_write
+
 #: Smallest |e| drawn on the log axis: errors at rounding level (and exact
 #: zeros) sit on this floor instead of vanishing.
 ERROR_FLOOR = 1e-16
@@ -64,6 +66,6 @@ def tracking_figures(
         fig.suptitle(f"{title}; {label} per joint {unit}", fontsize=9)
         fig.tight_layout()
         paths.append(out_dir / f"{prefix}{kind}.{fmt}")
-        fig.savefig(paths[-1], dpi=dpi)
+        atomic_write(paths[-1], lambda f: fig.savefig(f, format=fmt, dpi=dpi))
         plt.close(fig)
     return paths

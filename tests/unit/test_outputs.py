@@ -1,0 +1,212 @@
+"""Atomic outputs: files renamed into place, manifest last, one writer.
+
+Issue 10, items 3 and 4.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import hashlib
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from finite_time_ctrl import Rollout
+from finite_time_ctrl.outputs import (
+    LOCK,
+    MANIFEST,
+    OutputDir,
+    OutputError,
+    atomic_write,
+    output_status,
+)
+
+
+def _full_disk(f):
+    f.write(b"half of the bytes")
+    raise OSError(errno.ENOSPC, "No space left on device")
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
+    path = tmp_path / "data.bin"
+    path.write_bytes(b"the previous, valid content")
+    with pytest.raises(OSError, match="No space"):
+        atomic_write(path, _full_disk)
+    assert path.read_bytes() == b"the previous, valid content"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data.bin"]
+
+
+def test_an_atomic_file_gets_the_mode_open_would_give(tmp_path):
+    """mkstemp's 0600 must not leak into the outputs users share."""
+    atomic_write(tmp_path / "new", lambda f: f.write(b"x"))
+    open(tmp_path / "plain", "wb").close()
+    mode = os.stat(tmp_path / "new").st_mode & 0o777
+    assert mode == os.stat(tmp_path / "plain").st_mode & 0o777
+
+
+def _tiny_rollout(n=4):
+    z = np.zeros((n, 2))
+    return Rollout(
+        t=np.arange(n) * 1e-3,
+        q=z,
+        v=z,
+        tau=z,
+        q_d=z,
+        v_d=z,
+        a_d=z,
+        e=z,
+        de=z,
+        settings={"dt": 1e-3, "t_final": (n - 1) * 1e-3, "q0": [0.0, 0.0]},
+    )
+
+
+def test_rollout_save_on_a_full_disk_keeps_the_previous_file(
+    tmp_path, monkeypatch
+):
+    """Observed: exit 2, and rollout.npz already truncated."""
+    path = tmp_path / "rollout.npz"
+    _tiny_rollout().save(path)
+    before = path.read_bytes()
+
+    def savez(f, **arrays):
+        _full_disk(f)
+
+    monkeypatch.setattr(np, "savez", savez)
+    with pytest.raises(OSError):
+        _tiny_rollout(7).save(path)
+    assert path.read_bytes() == before
+    assert len(Rollout.load(path)) == 4
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rollout.npz"]
+
+
+def _run(directory, files, *, complete=True, fail=False):
+    with OutputDir(directory, "test", {"k": 1}) as out:
+        for name, data in files.items():
+            out.write(name, lambda f, data=data: f.write(data))
+        if fail:
+            raise RuntimeError("the run failed")
+        out.commit(complete=complete)
+
+
+def test_the_manifest_lists_every_file_with_its_checksum(tmp_path):
+    _run(tmp_path, {"a.txt": b"alpha", "b.bin": b"\x00\x01"})
+    manifest = json.loads((tmp_path / MANIFEST).read_text())
+    assert manifest["complete"] is True
+    assert manifest["settings"] == {"k": 1}
+    assert manifest["files"]["a.txt"] == {
+        "sha256": hashlib.sha256(b"alpha").hexdigest(),
+        "bytes": 5,
+    }
+    assert output_status(tmp_path).state == "complete"
+    # Nothing else is left: no lock, no staging area, no temporaries.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "a.txt",
+        "b.bin",
+        MANIFEST,
+    ]
+
+
+def test_a_failed_run_leaves_the_previous_output_intact(tmp_path):
+    _run(tmp_path, {"a.txt": b"old a", "b.txt": b"old b"})
+    with pytest.raises(RuntimeError):
+        _run(tmp_path, {"a.txt": b"new a"}, fail=True)
+    assert (tmp_path / "a.txt").read_bytes() == b"old a"
+    status = output_status(tmp_path)
+    assert status.state == "complete"
+    assert set(status.manifest["files"]) == {"a.txt", "b.txt"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "a.txt",
+        "b.txt",
+        MANIFEST,
+    ]
+
+
+def test_a_rerun_does_not_leave_old_files_beside_new_ones(tmp_path):
+    """Observed: old figures beside new metrics after a re-run."""
+    _run(tmp_path, {"metrics.json": b"1", "fig01.png": b"old figure"})
+    (tmp_path / "notes.txt").write_text("the user's own file")
+    _run(tmp_path, {"metrics.json": b"2"})
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == [MANIFEST, "metrics.json", "notes.txt"]
+
+
+def test_a_partial_commit_says_so(tmp_path):
+    _run(tmp_path, {"a.txt": b"a"}, complete=False)
+    assert output_status(tmp_path).state == "partial"
+
+
+def test_a_changed_file_is_detected(tmp_path):
+    _run(tmp_path, {"a.txt": b"a"})
+    (tmp_path / "a.txt").write_bytes(b"b")
+    status = output_status(tmp_path)
+    assert status.state == "corrupt"
+    assert status.problems == ["a.txt: checksum differs from the manifest"]
+    assert output_status(tmp_path / "nothing_here").state == "none"
+
+
+def test_a_live_holder_is_refused_with_its_pid(tmp_path):
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from finite_time_ctrl.outputs import OutputDir\n"
+            "with OutputDir(sys.argv[1], 'ftc track'):\n"
+            "    print('locked', flush=True)\n"
+            "    time.sleep(60)\n",
+            str(tmp_path),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(OutputError) as info:
+            _run(tmp_path, {"a.txt": b"a"})
+        assert f"ftc track (PID {holder.pid})" in str(info.value)
+        assert "choose another --out" in str(info.value)
+    finally:
+        holder.kill()
+        holder.wait()
+        holder.stdout.close()
+    # The kernel released the dead holder's lock: the next run proceeds.
+    _run(tmp_path, {"a.txt": b"a"})
+    assert output_status(tmp_path).state == "complete"
+
+
+def test_a_stale_lock_file_is_taken_over(tmp_path):
+    """A lock file whose holder died (here: a PID that has exited)."""
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (tmp_path / LOCK).write_text(
+        json.dumps({"pid": dead.pid, "command": "ftc paper"})
+    )
+    (tmp_path / ".ftc-staging-123-abc").mkdir()  # what the dead run staged
+    _run(tmp_path, {"a.txt": b"a"})
+    assert output_status(tmp_path).state == "complete"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", MANIFEST]
+
+
+def test_the_lock_holds_within_one_process_too(tmp_path):
+    """flock conflicts between open files, not only between processes."""
+    with OutputDir(tmp_path, "first"):
+        fd = os.open(tmp_path / LOCK, os.O_RDWR)
+        try:
+            with pytest.raises(BlockingIOError):
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        finally:
+            os.close(fd)
+        with pytest.raises(OutputError, match=r"first \(PID"):
+            _run(tmp_path, {})
+
+
+def test_the_empty_path_is_refused():
+    """Observed: --out '' wrote into the current directory."""
+    with pytest.raises(OutputError, match="empty path"):
+        OutputDir("", "test")
