@@ -17,6 +17,7 @@ import numpy as np
 
 from ._loop import run_loop
 from ._members import batch_law
+from ._memory import check_memory
 from ._threads import using_threads
 from .controllers.base import Controller
 from .exceptions import SettingError, ShapeError, SimulationError
@@ -41,6 +42,8 @@ def simulate(
     throw: bool = True,
     saturate: bool = False,
     check_limits: str | None = None,
+    record_every: int = 1,
+    max_memory: float | None = None,
 ) -> Rollout:
     """Simulate one sampled-data tracking loop.
 
@@ -73,15 +76,27 @@ def simulate(
         check_limits: ``None``, ``"warn"`` or ``"error"``: check the
             sampled reference against the plant's position and velocity
             limits first (:func:`~finite_time_ctrl.limits.check_limits`).
+        record_every: Keep every ``record_every``-th control instant, and
+            the last, in the Rollout (an integer >= 1; 1 keeps every
+            period). The loop still runs every period; only the record is
+            decimated, so a long rollout fits in memory. Metrics computed
+            from a decimated Rollout see its samples only.
+        max_memory: Largest memory the record may take [bytes]; default
+            ``MAX_MEMORY`` of :mod:`finite_time_ctrl._memory` (2 GiB).
+            Checked before anything is allocated.
 
     Returns:
-        The :class:`Rollout` of the ``t_final / dt + 1`` samples.
+        The :class:`Rollout` of the ``t_final / dt + 1`` samples (fewer
+        with ``record_every``).
 
     Raises:
         ShapeError: If ``q0``, ``v0``, the trajectory or the controller's
             robot do not match the plant's sizes.
-        SettingError: If ``dt``, ``t_final`` or ``substeps`` are invalid,
-            or ``q0``, ``v0`` are not finite.
+        SettingError: If ``dt``, ``t_final``, ``substeps``,
+            ``record_every`` or ``max_memory`` are invalid, ``q0``, ``v0``
+            are not finite, or the record would need more than
+            ``max_memory`` (the message gives the estimate and the
+            options).
         SimulationError: If the rollout fails and ``throw`` is True.
         TrajectoryError: If ``check_limits="error"`` and the reference
             leaves the limits.
@@ -105,6 +120,8 @@ def simulate(
         saturate=saturate,
         check_limits=check_limits,
         n_threads=1,
+        record_every=record_every,
+        max_memory=max_memory,
         single=True,
     )
     rollout = rollouts[0]
@@ -128,6 +145,8 @@ def simulate_batch(
     saturate: bool = False,
     check_limits: str | None = None,
     n_threads: int = 1,
+    record_every: int = 1,
+    max_memory: float | None = None,
 ) -> list[Rollout]:
     r"""Simulate N sampled-data tracking loops of one plant in lockstep.
 
@@ -162,6 +181,9 @@ def simulate_batch(
         saturate: As in :func:`~finite_time_ctrl.simulate`, per member.
         check_limits: As in :func:`~finite_time_ctrl.simulate`, applied to
             every distinct reference.
+        record_every: As in :func:`~finite_time_ctrl.simulate`.
+        max_memory: As in :func:`~finite_time_ctrl.simulate`, for the
+            whole batch.
         n_threads: OpenMP threads of Pinocchio's batched calls, at most
             the members and the usable cores. One by default: measured on
             a 2-core machine, a batch of 256 Panda rollouts on 2 threads
@@ -177,8 +199,9 @@ def simulate_batch(
             a sequence of controllers or trajectories does not have length
             N, or a size does not match the plant.
         TypeError: If an argument is not a Plant, Controller or Trajectory.
-        SettingError: If ``dt``, ``t_final``, ``substeps`` or ``n_threads``
-            are invalid.
+        SettingError: If ``dt``, ``t_final``, ``substeps``, ``n_threads``,
+            ``record_every`` or ``max_memory`` are invalid, or the record
+            would need more than ``max_memory``.
         SimulationError: If a member fails and ``throw`` is True.
         TrajectoryError: If ``check_limits="error"`` and a reference leaves
             the limits.
@@ -196,6 +219,8 @@ def simulate_batch(
         saturate=saturate,
         check_limits=check_limits,
         n_threads=n_threads,
+        record_every=record_every,
+        max_memory=max_memory,
         single=False,
     )
     failed = [i for i, ro in enumerate(rollouts) if not ro.success]
@@ -257,6 +282,8 @@ def _simulate(
     saturate,
     check_limits,
     n_threads,
+    record_every,
+    max_memory,
     single,
 ):
     """Check the inputs, run the loop, return the N rollouts."""
@@ -296,21 +323,27 @@ def _simulate(
             f"n_threads must be an integer >= 1; got n_threads={n_threads!r}"
         )
     n_threads = min(int(n_threads), n, usable_cores())
+    record_every = _record_every(record_every)
+    check_memory(
+        n_steps, record_every, n, nq, nv, saturate, max_memory, single
+    )
     # The plant's Robot names joints and gives the limits; a plant without
     # one borrows the controller's (same joints, nominal values).
     plant_robot = getattr(plant, "robot", None)
     robot = plant_robot or controllers[0].robot
+    distinct = _distinct(trajectories)
 
-    t = np.arange(n_steps + 1) * dt
-    refs = {id(tr): tr.sample(t) for tr in _distinct(trajectories)}
+    def reference(k0, k1):
+        """Sampled references of instants k0..k1-1, each (k1 - k0, N, ·)."""
+        t = np.arange(k0, k1) * dt
+        refs = {id(tr): tr.sample(t) for tr in distinct}
+        return tuple(
+            np.stack([refs[id(tr)][j] for tr in trajectories], axis=1)
+            for j in range(3)
+        )
+
     if check_limits is not None:
-        for ref in refs.values():
-            check_reference(robot, ref, t, on_violation=check_limits)
-    # Time-major batch references: [k] is the (N, ·) slice of step k.
-    ref = tuple(
-        np.stack([refs[id(tr)][j] for tr in trajectories], axis=1)
-        for j in range(3)
-    )
+        _check_reference_limits(robot, distinct, n_steps, dt, check_limits)
     limit = _saturation_limit(robot) if saturate else None
     with (
         using_threads(n_threads),
@@ -321,13 +354,14 @@ def _simulate(
         result = run_loop(
             plant,
             batch_law(controllers),
-            ref,
+            reference,
             Q0.copy(),
             V0.copy(),
             n_steps,
             dt,
             limit,
             robot.velocity_names,
+            record_every,
         )
     settings = {
         "dt": dt,
@@ -341,6 +375,7 @@ def _simulate(
             else None
         ),
         "saturate": bool(saturate),
+        "record_every": record_every,
         "plant": repr(plant) if plant_robot is None else plant_robot.name,
         "plant_urdf": None
         if robot.urdf_path is None
@@ -365,18 +400,20 @@ def _simulate(
         )
         if not single:
             member["batch"] = {"member": i, "size": n, "n_threads": n_threads}
-        rollouts.append(_rollout(result, i, robot, ref, t, member, single))
+        rollouts.append(_rollout(result, i, robot, dt, member, single))
     return rollouts
 
 
-def _rollout(result, i, robot, ref, t, settings, single):
+def _rollout(result, i, robot, dt, settings, single):
     """Return member ``i``'s Rollout from the loop's batch arrays."""
     k = int(result.n_done[i])
     q = np.ascontiguousarray(result.q[:k, i])
     v = np.ascontiguousarray(result.v[:k, i])
-    q_d, v_d, a_d = (np.ascontiguousarray(r[:k, i]) for r in ref)
+    q_d, v_d, a_d = (np.ascontiguousarray(r[:k, i]) for r in result.ref)
+    steps = result.steps[:k].copy()
+    steps[-1] = result.last_step[i]
     rollout = Rollout(
-        t=t[:k],
+        t=steps * dt,
         q=q,
         v=v,
         tau=np.ascontiguousarray(result.tau[:k, i]),
@@ -389,9 +426,17 @@ def _rollout(result, i, robot, ref, t, settings, single):
     )
     if result.saturated is not None:
         rollout.saturated = np.ascontiguousarray(result.saturated[:k, i])
+    member = "" if single else f"member {i}: "
     if i in result.failures:
-        member = "" if single else f"member {i}: "
         rollout.fail(f"{member}{result.failures[i]}; {DIVERGENCE_REMEDY}")
+    elif not np.isfinite(rollout.tau).all():
+        # The last torque is computed but never applied to the plant, so
+        # the state check cannot see it; a success holds finite numbers.
+        j = int(np.argmax(~np.isfinite(rollout.tau).all(axis=1)))
+        rollout.fail(
+            f"{member}the controller's torque at t={rollout.t[j]:.6g} s is "
+            f"not finite ({rollout.tau[j].tolist()}); {DIVERGENCE_REMEDY}"
+        )
     return rollout
 
 
@@ -417,7 +462,35 @@ def _positive_number(x, name):
         raise SettingError(
             f"{name} must be a finite number > 0 [s]; got {name}={x!r}"
         )
+    if isinstance(x, np.floating) and x.dtype.itemsize < 8:
+        # np.float32(1e-3) is 0.0010000000475 in binary; the number meant
+        # is its shortest decimal, 0.001, which t_final / dt must divide.
+        return float(str(x))
     return float(x)
+
+
+def _record_every(k) -> int:
+    if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 1:
+        raise SettingError(
+            f"record_every must be an integer >= 1 (1 keeps every period); "
+            f"got record_every={k!r}"
+        )
+    return int(k)
+
+
+def _check_reference_limits(robot, trajectories, n_steps, dt, action):
+    """Check each reference against the limits, one chunk at a time.
+
+    Chunks of ``2**16`` instants: a rollout that short is checked whole,
+    as one message; a longer one is reported from its first chunk that
+    leaves a limit.
+    """
+    size = 1 << 16
+    for tr in trajectories:
+        for k0 in range(0, n_steps + 1, size):
+            t = np.arange(k0, min(k0 + size, n_steps + 1)) * dt
+            if check_reference(robot, tr.sample(t), t, on_violation=action):
+                break
 
 
 def _initial_states(x, size, name, size_name, single):

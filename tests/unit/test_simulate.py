@@ -84,9 +84,14 @@ def test_zoh_step_matches_an_independent_rk4(paper_arm, fidc):
 
 
 def _unstable():
-    """An IDC whose discrete loop is violently unstable at dt = 10 ms."""
+    """An IDC whose discrete loop is unstable at dt = 10 ms.
+
+    Kd * dt = 10 > 2: the velocity grows about a thousandfold per period
+    from 7e4 rad/s after the first, so it leaves the state bound (1e6,
+    ``_loop.STATE_BOUND``) after the second period, not the first.
+    """
     arm = ftc.load_robot("paper_2dof")
-    return arm, ftc.IDC(arm, Kp=1e7, Kd=1e5)
+    return arm, ftc.IDC(arm, Kp=1e5, Kd=1e3)
 
 
 def test_divergence_is_reported_with_time_and_joint():
