@@ -156,7 +156,8 @@ class OutputDir:
     :meth:`write` (or into :meth:`path`, then :meth:`add`) to the staging
     area; :meth:`commit` publishes them. Leaving the block without a
     commit (an exception, Ctrl-C) discards the staged files and leaves the
-    directory's previous content, manifest included, as it was.
+    directory's previous content, manifest included, as it was (a
+    directory the run created is removed again).
 
     Args:
         directory: The output directory, created if missing.
@@ -184,10 +185,13 @@ class OutputDir:
         self._staged: dict[str, Path] = {}
         self._lock_fd = None
         self._staging = None
+        self._created = False
+        self._committed = False
 
     def __enter__(self) -> OutputDir:
         """Create the directory, take the lock, prepare the staging area."""
         # A file in the way: mkdir's FileExistsError names it.
+        self._created = not self.directory.exists()
         self.directory.mkdir(parents=True, exist_ok=True)
         self._lock_fd = _acquire(self.directory / LOCK, self.command)
         try:
@@ -213,6 +217,10 @@ class OutputDir:
                 self._staging = None
         finally:
             self._release()
+        if self._created and not self._committed:
+            # A run that failed leaves no trace, not even a new directory.
+            with contextlib.suppress(OSError):
+                self.directory.rmdir()
 
     def path(self, name: str) -> Path:
         """Return the staging path of output file ``name``."""
@@ -292,6 +300,7 @@ class OutputDir:
             _fsync_dir(self.directory)
             manifest["complete"] = bool(complete)
             atomic_write_text(final, _dumps(manifest))
+            self._committed = True
         return final
 
     def _release(self) -> None:

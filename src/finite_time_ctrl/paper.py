@@ -120,11 +120,23 @@ def format_table(document: dict) -> str:
     return "\n".join(lines)
 
 
-def run_paper(out, *, figures=True, echo=print, fmt="png", dpi=110):
+def run_paper(
+    out, *, figures=True, echo=print, fmt="png", dpi=110, t_final=T_FINAL
+):
     """Reproduce Section 5 and write its outputs to ``out``.
 
     Writes ``metrics.json``, one ``<name>.npz`` rollout per controller
-    (``CFPD+`` is written ``CFPD+.npz``) and, with ``figures``, Figs 1–10.
+    (``CFPD+`` is written ``CFPD+.npz``), with ``figures`` Figs 1–10, and
+    last ``manifest.json`` (:mod:`finite_time_ctrl.outputs`): the output
+    directory is locked for the run and its files replaced together, so a
+    run that fails leaves the previous output intact.
+
+    An interrupt (Ctrl-C, or SIGTERM through ``ftc``) keeps the controllers
+    already finished: their rollouts and ``metrics.json`` are published
+    with a manifest marked ``"complete": false`` that lists what is
+    ``"done"`` and what is ``"missing"``, and the ``KeyboardInterrupt``
+    is re-raised with a message saying so. If no controller had finished,
+    the previous output is left as it was.
 
     Args:
         out: Output directory, created if missing.
@@ -133,24 +145,83 @@ def run_paper(out, *, figures=True, echo=print, fmt="png", dpi=110):
             silence.
         fmt: Figure format: ``"png"``, ``"pdf"`` or ``"svg"``.
         dpi: Resolution of raster figures [dots per inch].
+        t_final: Duration [s]; the paper's 5 s by default (shorter runs
+            are for tests of the outputs, the figures keep the paper's
+            axes).
 
     Returns:
         The rollouts keyed by controller label.
-    """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    controllers = paper_controllers()
-    rollouts = paper_rollouts(controllers=controllers)
-    document = metrics_document(rollouts, controllers)
-    (out / "metrics.json").write_text(json.dumps(document, indent=2) + "\n")
-    for name, ro in rollouts.items():
-        ro.save(out / f"{name}.npz")
-    written = [out / "metrics.json"] + [out / f"{n}.npz" for n in rollouts]
-    if figures:
-        from .figures import paper_figures
 
-        written += paper_figures(rollouts, out, fmt=fmt, dpi=dpi)
+    Raises:
+        OutputError: If ``out`` is the empty path, is a file, or another
+            run holds its lock.
+        SimulationError: If a rollout fails; nothing is published.
+        KeyboardInterrupt: If interrupted, after keeping what was done.
+    """
+    from .outputs import MANIFEST, OutputDir
+
+    controllers = paper_controllers()
+    plant = load_robot("paper_2dof")
+    trajectory = PaperTrajectory()
+    settings = {
+        "dt": DT,
+        "t_final": t_final,
+        "q0": list(Q0),
+        "controllers": list(controllers),
+        "figures": bool(figures),
+        "format": fmt,
+        "dpi": dpi,
+    }
+    rollouts = {}
+    with OutputDir(out, "ftc paper", settings) as staged:
+        try:
+            for name, ctrl in controllers.items():
+                ro = simulate(
+                    plant, ctrl, trajectory, Q0, t_final=t_final, dt=DT
+                )
+                ro.save(staged.path(f"{name}.npz"))
+                staged.add(f"{name}.npz")
+                rollouts[name] = ro
+            document = metrics_document(rollouts, controllers)
+            staged.write_text("metrics.json", _dumps(document))
+            if figures:
+                from .figures import paper_figures
+
+                for path in paper_figures(
+                    rollouts, staged.staging, fmt=fmt, dpi=dpi
+                ):
+                    staged.add(path.name)
+        except KeyboardInterrupt as err:
+            _keep_what_is_done(staged, rollouts, controllers, figures, err)
+        staged.commit()
     if echo is not None:
         echo(format_table(document))
-        echo(f"wrote {len(written)} files to {out}/")
+        echo(f"wrote {len(staged.names)} files and {MANIFEST} to {Path(out)}/")
     return rollouts
+
+
+def _keep_what_is_done(staged, rollouts, controllers, figures, err):
+    """Publish the finished controllers as a partial output; re-raise.
+
+    The interrupt is re-raised as its own type (``ftc`` tells SIGINT from
+    SIGTERM by it) with a message saying what was kept and what was not.
+    """
+    interrupt = type(err)
+    missing = [n for n in controllers if n not in rollouts]
+    if figures:
+        missing.append("figures")
+    if not rollouts:
+        raise interrupt(
+            f"no controller had finished; {staged.directory} is unchanged"
+        ) from None
+    document = metrics_document(rollouts, controllers)
+    staged.write_text("metrics.json", _dumps(document))
+    staged.commit(complete=False, done=list(rollouts), missing=missing)
+    raise interrupt(
+        f"kept {', '.join(rollouts)} (finished; manifest.json marks "
+        f"{staged.directory} partial); not done: {', '.join(missing)}"
+    ) from None
+
+
+def _dumps(document) -> str:
+    return json.dumps(document, indent=2) + "\n"

@@ -16,6 +16,12 @@ import numpy as np
 
 from . import metrics
 from ._version import __version__
+from .exceptions import FiniteTimeCtrlError
+
+
+class ReportError(FiniteTimeCtrlError, ValueError):
+    """A result cannot be reported: a figure of it is not finite."""
+
 
 #: Format of the document; 2 added units, settings and versions.
 FORMAT = 2
@@ -51,6 +57,11 @@ def metrics_document(rollouts: dict, controllers: dict | None = None):
         per-joint figures of :func:`~finite_time_ctrl.metrics.joint_metrics`,
         ``joint_names``, ``success``, ``status``, ``message``,
         ``controller`` and ``gains``).
+
+    Raises:
+        ReportError: If a figure is not finite (a rollout whose torques
+            overflow when squared, say), naming it: JSON has no NaN or inf,
+            and a result with one is not reported as a number.
     """
     import pinocchio as pin
 
@@ -94,25 +105,34 @@ def metrics_document(rollouts: dict, controllers: dict | None = None):
             },
             "settings": settings,
             "controllers": entries,
-        }
+        },
+        where="metrics.json",
     )
 
 
-def rounded(obj, digits: int = _DIGITS):
+def rounded(obj, digits: int = _DIGITS, where: str = "the report"):
     """Return ``obj`` with floats rounded to ``digits`` significant digits.
 
     Arrays become lists; dicts, lists and tuples are walked.
 
+    Args:
+        obj: What to round.
+        digits: Significant digits kept.
+        where: Name of ``obj`` in error messages; entries are named
+            ``where.key[i]`` below it.
+
     Raises:
-        ValueError: If a float is not finite (JSON has no NaN or inf; a
-            result with one is not reported as a number).
+        ReportError: If a float is not finite (JSON has no NaN or inf; a
+            result with one is not reported as a number), naming it.
     """
     if isinstance(obj, dict):
-        return {str(k): rounded(v, digits) for k, v in obj.items()}
+        return {
+            str(k): rounded(v, digits, f"{where}.{k}") for k, v in obj.items()
+        }
     if isinstance(obj, (list, tuple)):
-        return [rounded(v, digits) for v in obj]
+        return [rounded(v, digits, f"{where}[{i}]") for i, v in enumerate(obj)]
     if isinstance(obj, np.ndarray):
-        return rounded(obj.tolist(), digits)
+        return rounded(obj.tolist(), digits, where)
     if isinstance(obj, (bool, np.bool_)):
         return bool(obj)
     if isinstance(obj, (int, np.integer)):
@@ -120,6 +140,10 @@ def rounded(obj, digits: int = _DIGITS):
     if isinstance(obj, (float, np.floating)):
         x = float(obj)
         if not math.isfinite(x):
-            raise ValueError(f"a non-finite number in a report: {x!r}")
+            raise ReportError(
+                f"{where} is {x!r}: the rollout's numbers overflow double "
+                f"precision, and a report holds finite numbers only; check "
+                f"the model's masses and inertias, the gains and dt"
+            )
         return float(f"{x:.{digits}g}")
     return obj

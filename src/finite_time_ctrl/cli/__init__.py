@@ -8,7 +8,9 @@ subcommand.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from ..exceptions import FiniteTimeCtrlError
 from . import paper as _paper
@@ -52,13 +54,17 @@ def main(argv=None) -> int:
     parser = get_argument_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_interrupts():
+            return int(args.func(args) or 0)
     except (FiniteTimeCtrlError, OSError) as err:
         print(f"ftc {args.command}: error: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"ftc {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as err:
+        terminated = isinstance(err, Terminated)
+        what = "terminated (SIGTERM)" if terminated else "interrupted"
+        detail = f": {err}" if str(err) else ""
+        print(f"ftc {args.command}: {what}{detail}", file=sys.stderr)
+        return 128 + (signal.SIGTERM if terminated else signal.SIGINT)
     except Exception as err:
         if args.debug:
             import traceback
@@ -76,3 +82,30 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return 1
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that outputs are left consistent."""
+
+
+class _sigterm_interrupts:
+    """While running a subcommand, SIGTERM raises :class:`Terminated`.
+
+    Its default action would end the process at once, between any two
+    writes; as an exception it unwinds like Ctrl-C, through the cleanup of
+    :class:`~finite_time_ctrl.outputs.OutputDir`. Only in the main thread
+    (where Python runs signal handlers); the old handler is restored.
+    """
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread():
+            self.old = signal.signal(signal.SIGTERM, _raise_terminated)
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            signal.signal(signal.SIGTERM, self.old)
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ._options import add_figure_options
@@ -21,7 +22,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--out",
-        type=Path,
+        type=str,
         default=Path("out"),
         help="output directory (default: out/)",
     )
@@ -39,15 +40,35 @@ def add_parser(sub) -> None:
         "disk: DIR/<controller>.html and DIR/all.html (all four side by "
         "side)",
     )
+    # Hidden: the paper's horizon is 5 s; a shorter run exists for the
+    # tests of interrupted outputs (docs/guarantees.md).
+    p.add_argument(
+        "--t-final", type=_t_final, default=None, help=argparse.SUPPRESS
+    )
     p.set_defaults(func=run)
+
+
+def _t_final(text: str) -> float:
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0 [s]; got {text!r}"
+        )
+    return value
 
 
 def run(args) -> int:
     """Run the paper's comparison and write its outputs."""
-    from ..paper import run_paper
+    from ..paper import T_FINAL, run_paper
 
     rollouts = run_paper(
         args.out,
+        t_final=T_FINAL if args.t_final is None else args.t_final,
         figures=not args.no_figures,
         echo=print,
         fmt=args.format,

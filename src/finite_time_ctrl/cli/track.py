@@ -181,8 +181,16 @@ def add_parser(sub) -> None:
         "one is used if it is taken; 0: any free port)",
     )
     p.add_argument(
+        "--record-every",
+        type=_record_every,
+        default=1,
+        metavar="K",
+        help="keep every K-th sample (and the last) in rollout.npz and the "
+        "metrics: a long rollout in less memory (default 1: every period)",
+    )
+    p.add_argument(
         "--out",
-        type=Path,
+        type=str,
         default=Path("out/track"),
         help="output directory (default out/track)",
     )
@@ -191,6 +199,32 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Run the rollout and write its outputs."""
+    import numpy as np
+
+    from ..outputs import OutputDir
+
+    _check_numbers(args)
+    # The output directory and its lock first: a path that cannot be
+    # written, or a run already writing there, must fail before the
+    # rollout is computed, not after.
+    with OutputDir(args.out, "ftc track", _manifest_settings(args)) as out:
+        robot, name, rollout = _rollout_into(out, args)
+        # A diverged rollout is published too, as the record of the
+        # failure; metrics.json and the manifest say it failed.
+        out.commit(success=rollout.success)
+    final = np.abs(rollout.e[-1]).max() if len(rollout) else float("nan")
+    print(
+        f"{robot.name}: {name} over {rollout.t[-1]:.3g} s, dt={args.dt:g} s: "
+        f"{rollout.message}; final max |e| = {final:.3g}"
+    )
+    print(f"wrote {', '.join(out.names)}, manifest.json to {args.out}")
+    if args.html or args.meshcat:
+        _view(args, robot, {name: rollout})
+    return 0 if rollout.success else 1
+
+
+def _rollout_into(out, args):
+    """Simulate and stage the outputs in ``out``; return what was run."""
     import sys
     import warnings
 
@@ -202,9 +236,6 @@ def run(args) -> int:
     from ..report import metrics_document
     from ..simulate import simulate
 
-    # The output directory first: a path that cannot be written must fail
-    # before the rollout is computed, not after.
-    args.out.mkdir(parents=True, exist_ok=True)
     robot = load_robot(
         args.robot,
         package_dirs=args.package_dir,
@@ -242,33 +273,61 @@ def run(args) -> int:
             check_limits=(
                 None if args.check_limits == "off" else args.check_limits
             ),
+            record_every=args.record_every,
         )
     for w in caught:
         print(f"ftc track: warning: {w.message}", file=sys.stderr)
     name = controller.label
     report = metrics_document({name: rollout}, {name: controller})
     report["robot"] = {"name": robot.name, "nq": robot.nq, "nv": robot.nv}
-    (args.out / "metrics.json").write_text(json.dumps(report, indent=2))
-    rollout.save(args.out / "rollout.npz")
-    written = ["metrics.json", "rollout.npz"]
+    out.write_text("metrics.json", json.dumps(report, indent=2))
+    rollout.save(out.path("rollout.npz"))
+    out.add("rollout.npz")
     if not args.no_figures:
         from ..tracking_figures import tracking_figures
 
-        written += [
-            p.name
-            for p in tracking_figures(
-                rollout, args.out, fmt=args.format, dpi=args.dpi
+        for p in tracking_figures(
+            rollout, out.staging, fmt=args.format, dpi=args.dpi
+        ):
+            out.add(p.name)
+    return robot, name, rollout
+
+
+def _check_numbers(args) -> None:
+    """Refuse non-finite or out-of-range numeric options, naming them.
+
+    Raises:
+        SettingError: The option, the range and the value.
+    """
+    from ..exceptions import SettingError
+
+    checks = [
+        ("--dt", args.dt, "> 0 [s]", lambda x: x > 0),
+        ("--t-final", args.t_final, "> 0 [s]", lambda x: x > 0),
+        ("--initial-offset", args.initial_offset, "[rad]", None),
+    ]
+    if args.duration is not None:
+        checks.append(
+            ("--duration", args.duration, "> 0 [s]", lambda x: x > 0)
+        )
+    if args.friction is not None:
+        checks.append(
+            ("--friction", args.friction, ">= 0 [N m s/rad]", lambda x: x >= 0)
+        )
+    for option, value, want, ok in checks:
+        if not math.isfinite(value) or (ok is not None and not ok(value)):
+            raise SettingError(
+                f"{option} must be a finite number {want}; got {value!r}"
             )
-        ]
-    final = np.abs(rollout.e[-1]).max() if len(rollout) else float("nan")
-    print(
-        f"{robot.name}: {name} over {rollout.t[-1]:.3g} s, dt={args.dt:g} s: "
-        f"{rollout.message}; final max |e| = {final:.3g}"
-    )
-    print(f"wrote {', '.join(written)} to {args.out}")
-    if args.html or args.meshcat:
-        _view(args, robot, {name: rollout})
-    return 0 if rollout.success else 1
+
+
+def _manifest_settings(args) -> dict:
+    """Return the command line's options, JSON-ready, for the manifest."""
+    return {
+        key: (str(value) if isinstance(value, Path) else value)
+        for key, value in sorted(vars(args).items())
+        if key != "func"
+    }
 
 
 def _view(args, robot, rollouts) -> None:
@@ -319,6 +378,20 @@ def _substeps(text: str) -> int:
         raise argparse.ArgumentTypeError(
             f"must be an integer >= 1 (omit it for automatic substeps); "
             f"got {text!r}"
+        )
+    return value
+
+
+def _record_every(text: str) -> int:
+    import argparse
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer >= 1; got {text!r}"
         )
     return value
 
@@ -377,7 +450,9 @@ def _trajectory(args, robot, default_center, span):
             return sampled
         return Spline(robot, sampled.times, sampled.sample(sampled.times).q)
     if kind == "quintic":
-        duration = args.duration or args.t_final / 2.0
+        duration = (
+            args.t_final / 2.0 if args.duration is None else args.duration
+        )
         offset = np.minimum(
             _floats(args.offset, "--offset", size=robot.nv), 0.4 * span
         )
@@ -395,24 +470,69 @@ def _trajectory(args, robot, default_center, span):
     )
 
 
+#: Largest gains file read [bytes]: a table of gains is a few hundred.
+MAX_GAINS_BYTES = 1 << 20
+
+
 def _read_gains(path: Path) -> dict:
+    """Return the gains of a TOML or JSON file, each number(s) checked.
+
+    Raises:
+        FileNotFoundError: If there is no such file.
+        GainError: If the file is too large, not UTF-8, not valid TOML or
+            JSON (nesting too deep included), not a table, or a gain is not
+            a finite number or a flat list of them.
+    """
     from ..exceptions import GainError
 
     if not path.is_file():
         raise FileNotFoundError(f"gains file not found: {path}")
-    text = path.read_text(encoding="utf-8")
-    try:
-        if path.suffix.lower() == ".toml":
-            data = _toml().loads(text)
-        else:
-            data = json.loads(text)
-    except ValueError as err:  # JSONDecodeError, TOMLDecodeError
+    size = path.stat().st_size
+    if size > MAX_GAINS_BYTES:
         raise GainError(
-            f"{path}: not valid {path.suffix[1:]}: {err}"
-        ) from None
+            f"{path}: {size} bytes is not a gains file (at most "
+            f"{MAX_GAINS_BYTES} bytes)"
+        )
+    kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
+    try:
+        text = path.read_bytes().decode("utf-8-sig")
+        data = _toml().loads(text) if kind == "TOML" else json.loads(text)
+    except (ValueError, RecursionError) as err:
+        # UnicodeDecodeError, JSONDecodeError and TOMLDecodeError are
+        # ValueErrors; a deeply nested document exhausts the recursion.
+        why = "nested too deeply" if isinstance(err, RecursionError) else err
+        raise GainError(f"{path}: not valid {kind}: {why}") from None
     if not isinstance(data, dict):
-        raise GainError(f"{path}: expected a table of gains")
-    return data
+        raise GainError(
+            f"{path}: expected a table of gains, e.g. "
+            f'{{"Kp": [50, 40], "a1": 0.5}}; got a {type(data).__name__}'
+        )
+    return {
+        str(k): _gain_value(v, f"{path}: gain {k!r}") for k, v in data.items()
+    }
+
+
+def _gain_value(value, where):
+    """Return a gain from a file: a finite number or a flat list of them."""
+    from ..exceptions import GainError
+
+    def number(x):
+        return (
+            isinstance(x, (int, float))
+            and not isinstance(x, bool)
+            and math.isfinite(x)
+        )
+
+    if number(value):
+        return float(value)
+    if isinstance(value, list) and value and all(number(x) for x in value):
+        return [float(x) for x in value]
+    shown = repr(value)
+    shown = shown if len(shown) <= 60 else shown[:57] + "..."
+    raise GainError(
+        f"{where} must be a finite number or a list of finite numbers; "
+        f"got {shown}"
+    )
 
 
 def _toml():

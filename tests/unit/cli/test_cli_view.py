@@ -100,22 +100,15 @@ def test_view_of_a_file_that_is_not_a_rollout(tmp_path, capsys):
 def test_paper_html_writes_one_page_per_controller_and_all(
     monkeypatch, tmp_path, capsys
 ):
-    from finite_time_ctrl import paper
-
-    # The real job on 0.2 s instead of 5 s of the paper's setup.
-    full = paper.paper_rollouts
-    calls = []
-
-    def short(**kwargs):
-        calls.append(1)
-        return full(t_final=0.2, **kwargs)
-
-    monkeypatch.setattr(paper, "paper_rollouts", short)
+    # The real job on 0.2 s instead of 5 s of the paper's setup (the
+    # hidden --t-final of ftc paper).
     html_dir = tmp_path / "html"
     assert (
         main(
             [
                 "paper",
+                "--t-final",
+                "0.2",
                 "--out",
                 str(tmp_path / "out"),
                 "--no-figures",
@@ -125,7 +118,6 @@ def test_paper_html_writes_one_page_per_controller_and_all(
         )
         == 0
     )
-    assert calls == [1]
     assert sorted(p.name for p in html_dir.iterdir()) == [
         "CFPD+.html",
         "CTSM.html",
