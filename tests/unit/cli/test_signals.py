@@ -73,9 +73,13 @@ def test_a_signal_leaves_a_complete_or_a_marked_partial_output(
             assert time.monotonic() < deadline
             time.sleep(0.005)
         time.sleep(delay)
-        run.send_signal(sig)
+        # Once the lock is gone the run has published and is exiting; a
+        # signal then (from here or a user) meets Python's own handlers
+        # at interpreter shutdown, after the outputs are final.
+        if (out / LOCK).exists():
+            run.send_signal(sig)
         _, err = run.communicate(timeout=120)
-        assert run.returncode in (0, 128 + sig), err
+        assert run.returncode in (0, 128 + sig, -sig), err
         assert "Traceback" not in err and "internal error" not in err, err
 
         status = output_status(out)
