@@ -204,7 +204,7 @@ def _resolve(name_or_path):
 
 
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
-    import yourdfpy
+    yourdfpy = _import_yourdfpy()
 
     root = parse_urdf_xml(path)
     _refuse_kinematics_only(path, root)
@@ -252,6 +252,35 @@ def _refuse_kinematics_only(path: Path, root) -> None:
         "trajectories and least squares on the regressor, e.g. "
         "pinocchio.computeJointTorqueRegressor)"
     )
+
+
+def _import_yourdfpy():
+    """Import yourdfpy with SIGINT and SIGTERM held until it is done.
+
+    yourdfpy imports trimesh, whose optional imports catch
+    ``BaseException``: a Ctrl-C landing during that import is swallowed
+    and leaves trimesh half-built, so the run fails later with an unrelated
+    TypeError. Held, the signal is delivered once the import is complete,
+    as the interrupt it is.
+    """
+    import signal
+    import threading
+
+    block = getattr(signal, "pthread_sigmask", None)
+    if (
+        block is None
+        or threading.current_thread() is not threading.main_thread()
+    ):
+        import yourdfpy
+
+        return yourdfpy
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = block(signal.SIG_BLOCK, held)
+    try:
+        import yourdfpy
+    finally:
+        block(signal.SIG_SETMASK, previous)
+    return yourdfpy
 
 
 @contextlib.contextmanager
