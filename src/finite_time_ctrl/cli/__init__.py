@@ -101,11 +101,47 @@ class _sigterm_interrupts:
         self.old = None
         if threading.current_thread() is threading.main_thread():
             self.old = signal.signal(signal.SIGTERM, _raise_terminated)
+            self.old_alarm = signal.signal(signal.SIGALRM, _raise_dropped)
+            self.old_hook = sys.unraisablehook
+            sys.unraisablehook = _redeliver_interrupts(self.old_hook)
 
     def __exit__(self, *exc):
         if self.old is not None:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
             signal.signal(signal.SIGTERM, self.old)
+            signal.signal(signal.SIGALRM, self.old_alarm)
+            sys.unraisablehook = self.old_hook
+            _DROPPED.clear()
 
 
 def _raise_terminated(signum, frame):
     raise Terminated()
+
+
+#: Interrupts a finalizer dropped, raised again by the SIGALRM handler.
+_DROPPED: list = []
+
+
+def _raise_dropped(signum, frame):
+    if _DROPPED:
+        raise _DROPPED.pop()
+
+
+def _redeliver_interrupts(hook):
+    """Return an unraisable hook that raises a dropped interrupt again.
+
+    A signal whose handler raises while Python runs a finalizer (a weakref
+    callback, a ``__del__``) has its exception dropped: CPython prints it
+    as "Exception ignored" and carries on as if no signal came. The
+    exception is kept and raised again 5 ms later by a SIGALRM handler,
+    outside the finalizer; other unraisable exceptions go to ``hook``.
+    """
+
+    def unraisable(info):
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            _DROPPED.append(info.exc_value)
+            signal.setitimer(signal.ITIMER_REAL, 0.005)
+            return
+        hook(info)
+
+    return unraisable

@@ -95,3 +95,23 @@ def test_a_signal_leaves_a_complete_or_a_marked_partial_output(
         assert set(after) == listed | {MANIFEST}, sorted(after)
     # Not a property of the code: says which outcomes the seed exercised.
     print(f"{command}: outcomes {sorted(seen)}")
+
+
+def test_an_interrupt_dropped_by_a_finalizer_is_delivered_again():
+    """CPython drops an exception a signal handler raises inside a
+    finalizer (printing "Exception ignored ..."), as if no signal came:
+    seen once in about thirty signalled runs, a weakref callback of the
+    garbage collector. ftc raises it again, outside the finalizer."""
+    from finite_time_ctrl.cli import Terminated, _sigterm_interrupts
+
+    class DiesInterrupted:
+        def __del__(self):
+            raise Terminated()  # what the SIGTERM handler raises
+
+    with pytest.raises(Terminated):
+        with _sigterm_interrupts():
+            doomed = DiesInterrupted()
+            del doomed  # the finalizer runs here; its exception is dropped
+            deadline = time.monotonic() + 2.0  # the alarm is due in 5 ms
+            while time.monotonic() < deadline:
+                pass
