@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ._packages import search_dirs
 from .exceptions import ModelError, RobotNotFoundError, ShapeError
 from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
@@ -38,6 +39,7 @@ from .validation import (
 #: and over 20 s at nv = 500, and the robot and its checks each need one.
 MAX_NV = 200
 
+
 def load_robot(
     name_or_path,
     *,
@@ -45,6 +47,7 @@ def load_robot(
     locked_joints=(),
     q_locked=None,
     viscous_friction=None,
+    armature=None,
     strict: bool = True,
     max_nv: int = MAX_NV,
 ) -> Robot:
@@ -54,8 +57,11 @@ def load_robot(
         name_or_path: A name listed by ``ftc robots`` (``"paper_2dof"``,
             ``"panda"``, ``"ur5"``...), the path of a URDF file, a
             ``pin.Model`` or a ``pin.RobotWrapper``.
-        package_dirs: Extra directories searched for ``package://`` URIs
-            (meshes), after those of a named robot.
+        package_dirs: Where ``package://`` URIs (meshes) are found, after
+            the directories of a named robot: folders that each hold a
+            folder per package, a mapping ``{package_name: folder}`` for a
+            package installed under another name (CLI: ``--package-dir
+            NAME=FOLDER``), or a sequence mixing both.
         locked_joints: Names of joints fixed at their value in
             ``q_locked``; the robot is Pinocchio's reduced model without
             them (e.g. a Panda with its fingers fixed). Locking the joint a
@@ -64,10 +70,18 @@ def load_robot(
             locked, shape (nq,) of the full model; neutral if omitted.
         viscous_friction: Viscous friction per velocity of the (reduced)
             robot, shape (nv,) or a scalar [N m s/rad], added to the URDF's
-            ``<dynamics damping>`` in D of Eq. (1).
+            ``<dynamics damping>`` in D of Eq. (1). The URDF's Coulomb
+            ``<dynamics friction>`` is modelled too
+            (:attr:`~finite_time_ctrl.Robot.coulomb_friction`).
+        armature: Rotor inertia reflected through the gearbox, per
+            velocity of the (reduced) robot, shape (nv,) or a scalar
+            [kg m^2]: written to Pinocchio's ``model.armature``, which
+            adds it to the diagonal of M(q) in every dynamics call.
         strict: If True a failed physics check raises; if False it warns
             (:class:`~finite_time_ctrl.exceptions.ModelWarning`) and the
-            model is used anyway. Malformed files always raise.
+            model is used anyway. Malformed files always raise. Links
+            welded to the world (no joint moves them) only warn, even if
+            strict: their inertia never enters the dynamics.
         max_nv: Most velocity coordinates accepted, after locking joints;
             default :data:`MAX_NV`.
 
@@ -81,9 +95,13 @@ def load_robot(
             coordinates, the file is malformed, fails a physics check, has a
             floating base, names a mesh outside its package or its own
             directory (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
-            or a locked joint is unknown.
-        ShapeError: If ``q_locked`` or ``viscous_friction`` has the wrong
-            shape.
+            or a locked joint is unknown, or the URDF has no ``<inertial>``
+            at all (a kinematics-only file: the message says where
+            inertial parameters come from).
+        SettingError: If a ``package_dirs`` mapping names an invalid
+            package or a folder that does not exist.
+        ShapeError: If ``q_locked``, ``viscous_friction`` or ``armature``
+            has the wrong shape.
     """
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
@@ -92,7 +110,7 @@ def load_robot(
     else:
         urdf, name, dirs = _resolve(name_or_path)
         model = None
-    dirs = tuple(str(d) for d in (*dirs, *package_dirs))
+    dirs = tuple(str(d) for d in (*dirs, *search_dirs(package_dirs)))
     if model is None:
         model = _parse_urdf(urdf, dirs, strict)
     else:
@@ -103,24 +121,16 @@ def load_robot(
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
     _check_size(model, max_nv)
+    if armature is not None:
+        model.armature = np.array(model.armature, dtype=float) + (
+            _per_velocity(armature, model.nv, "armature", "kg m^2")
+        )
     check_model(model, strict=strict)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
-        f = np.asarray(viscous_friction, dtype=float)
-        if f.ndim == 0:
-            f = np.full(model.nv, float(f))
-        if f.shape != (model.nv,):
-            raise ShapeError(
-                f"viscous_friction has shape {f.shape} but the robot has "
-                f"nv={model.nv}; expected a scalar or shape ({model.nv},)"
-            )
-        if not np.all(np.isfinite(f) & (f >= 0)):
-            i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
-            raise ModelError(
-                f"viscous_friction must be finite and >= 0 [N m s/rad]; got "
-                f"viscous_friction[{i}]={float(f[i])!r}"
-            )
-        damping = damping + f
+        damping = damping + _per_velocity(
+            viscous_friction, model.nv, "viscous_friction", "N m s/rad"
+        )
     # How to build this robot again: a Robot with mimic joints pickles
     # through it (Pinocchio cannot, see Robot.__getstate__).
     recipe = None
@@ -132,6 +142,7 @@ def load_robot(
             locked_joints=tuple(locked_joints),
             q_locked=None if q_locked is None else np.array(q_locked),
             viscous_friction=viscous_friction,
+            armature=armature,
             strict=strict,
             max_nv=max_nv,
         )
@@ -143,6 +154,25 @@ def load_robot(
         damping=damping,
         recipe=recipe,
     )
+
+
+def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
+    """Return a scalar or (nv,) option as (nv,), finite and >= 0."""
+    f = np.asarray(value, dtype=float)
+    if f.ndim == 0:
+        f = np.full(nv, float(f))
+    if f.shape != (nv,):
+        raise ShapeError(
+            f"{name} has shape {f.shape} but the robot has nv={nv}; "
+            f"expected a scalar or shape ({nv},)"
+        )
+    if not np.all(np.isfinite(f) & (f >= 0)):
+        i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
+        raise ModelError(
+            f"{name} must be finite and >= 0 [{unit}]; got "
+            f"{name}[{i}]={float(f[i])!r}"
+        )
+    return f
 
 
 def _check_size(model: pin.Model, max_nv: int) -> None:
@@ -174,9 +204,10 @@ def _resolve(name_or_path):
 
 
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
-    import yourdfpy
+    yourdfpy = _import_yourdfpy()
 
     root = parse_urdf_xml(path)
+    _refuse_kinematics_only(path, root)
     check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
@@ -204,6 +235,52 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
     check_inertias_match(path, root, model)
     return model
+
+
+def _refuse_kinematics_only(path: Path, root) -> None:
+    """Refuse a URDF without a single ``<inertial>``: no dynamics at all."""
+    if any(link.find("inertial") is not None for link in root.iter("link")):
+        return
+    raise ModelError(
+        f"{path}: no link has an <inertial> element: the file describes "
+        "the kinematics only, and model-based control needs each moving "
+        "link's mass, centre of mass and inertia. Get them from the "
+        "vendor's description package (ROS '<robot>_description', which "
+        "often ships a separate URDF or xacro with inertials), from the "
+        "manufacturer's data sheet, from CAD mass properties (with the "
+        "real materials), or by identification on the robot (excitation "
+        "trajectories and least squares on the regressor, e.g. "
+        "pinocchio.computeJointTorqueRegressor)"
+    )
+
+
+def _import_yourdfpy():
+    """Import yourdfpy with SIGINT and SIGTERM held until it is done.
+
+    yourdfpy imports trimesh, whose optional imports catch
+    ``BaseException``: a Ctrl-C landing during that import is swallowed
+    and leaves trimesh half-built, so the run fails later with an unrelated
+    TypeError. Held, the signal is delivered once the import is complete,
+    as the interrupt it is.
+    """
+    import signal
+    import threading
+
+    block = getattr(signal, "pthread_sigmask", None)
+    if (
+        block is None
+        or threading.current_thread() is not threading.main_thread()
+    ):
+        import yourdfpy
+
+        return yourdfpy
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = block(signal.SIG_BLOCK, held)
+    try:
+        import yourdfpy
+    finally:
+        block(signal.SIG_SETMASK, previous)
+    return yourdfpy
 
 
 @contextlib.contextmanager

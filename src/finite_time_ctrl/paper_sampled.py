@@ -1,9 +1,11 @@
-"""``ftc paper``'s extra: the sampled-data laws beside FIDC and CTSM.
+"""``ftc paper --sampled-data DIR``: the sampled-data laws beside FIDC, CTSM.
 
 Beyond [SuZheng2011]_: SampledFIDC and ImplicitCTSM on Section 5's setup
 (same gains, 1 ms), with plain FIDC's and CTSM's rollouts, as one table
 (floors and smoothness side by side), ``sampled_data.json`` and one
-figure. The paper's four rollouts and Figs 1-10 are unchanged.
+figure, written as their own output directory (with its manifest,
+:mod:`finite_time_ctrl.outputs`). The paper's four rollouts, its table,
+Figs 1-10 and its output directory are unchanged.
 """
 
 from __future__ import annotations
@@ -101,7 +103,9 @@ def sampled_data_comparison(
         rollouts: The paper's rollouts by label (``FIDC`` and ``CTSM`` are
             used).
         robot: The paper's arm.
-        out: Output directory (exists).
+        out: Output directory of the extra, created if missing; its files
+            are replaced together (:class:`~finite_time_ctrl.outputs.
+            OutputDir`).
         figures: Whether to draw ``sampled_data.<fmt>``.
         echo: Called with the table; None for silence.
         fmt: Figure format.
@@ -112,17 +116,21 @@ def sampled_data_comparison(
     Returns:
         The paths written.
     """
-    out = Path(out)
+    from .outputs import OutputDir
+
     all_rollouts = {**rollouts, **sampled_rollouts(robot, t_final=t_final)}
     table = comparison(all_rollouts)
-    path = out / "sampled_data.json"
-    path.write_text(json.dumps(rounded(table), indent=2) + "\n")
-    written = [path]
-    if figures:
-        written.append(_figure(all_rollouts, out, fmt, dpi))
+    settings = {"dt": DT, "t_final": t_final, "laws": list(table)}
+    with OutputDir(out, "ftc paper (sampled-data laws)", settings) as staged:
+        staged.write_text(
+            "sampled_data.json", json.dumps(rounded(table), indent=2) + "\n"
+        )
+        if figures:
+            staged.add(_figure(all_rollouts, staged.staging, fmt, dpi).name)
+        staged.commit()
     if echo is not None:
         echo(format_comparison(table))
-    return written
+    return [Path(out) / name for name in staged.names]
 
 
 def _figure(rollouts, out, fmt, dpi) -> Path:

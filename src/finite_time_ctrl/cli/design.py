@@ -7,6 +7,8 @@ import json
 import math
 from pathlib import Path
 
+from ._robot_options import add_robot_options, load_cli_robot
+
 _EPILOG = """\
 The reference and the initial state are ftc track's defaults (a sinusoid
 about the centre configuration, --amplitude, --frequency, the robot at
@@ -121,12 +123,7 @@ def add_parser(sub) -> None:
         help="also report the largest dt whose predicted floor is below "
         "this [rad]",
     )
-    p.add_argument(
-        "--package-dir",
-        action="append",
-        default=[],
-        help="extra directory for package:// URIs (repeatable)",
-    )
+    add_robot_options(p)
     p.add_argument(
         "--lock",
         action="append",
@@ -152,7 +149,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--out",
-        type=Path,
+        type=str,
         default=Path("out/design"),
         help="output directory (default out/design)",
     )
@@ -161,19 +158,35 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Design, verify, print and write; 0 if the verification passed."""
+    from ..outputs import OutputDir
+
+    settings = {
+        "robot": args.robot,
+        "settle": args.settle,
+        "effort_budget": args.effort_budget,
+        "tol": args.tol,
+        "dt": args.dt,
+    }
+    # The output directory and its lock first: a path that cannot be
+    # written must fail before the design is computed.
+    with OutputDir(args.out, "ftc design", settings) as out:
+        report = _design_into(out, args)
+        out.commit(verified=report["verified"])
+    print(f"wrote {', '.join(out.names)}, manifest.json to {args.out}")
+    return 0 if report["verified"] else 1
+
+
+def _design_into(out, args) -> dict:
+    """Design, verify and print; stage gains.json and design.json."""
     import numpy as np
 
     from .. import design
     from ..exceptions import SettingError
-    from ..loading import load_robot
     from ..metrics import settling_time
     from ..simulate import simulate
     from .track import _center_and_span, _floats, _trajectory
 
-    args.out.mkdir(parents=True, exist_ok=True)
-    robot = load_robot(
-        args.robot, package_dirs=args.package_dir, locked_joints=args.lock
-    )
+    robot = load_cli_robot("design", args, args.robot, locked_joints=args.lock)
     center, span = _center_and_span(robot)
     args.trajectory, args.center, args.file = "sinusoid", None, None
     trajectory = _trajectory(args, robot, center, span)
@@ -314,13 +327,12 @@ def run(args) -> int:
             f"for |e| <= {args.accuracy:g} rad is {dt_max:.3g} s"
         )
         report["accuracy"] = {"target": args.accuracy, "largest_dt": dt_max}
-    (args.out / "gains.json").write_text(json.dumps(d.gains, indent=2) + "\n")
-    (args.out / "design.json").write_text(json.dumps(report, indent=2) + "\n")
+    out.write_text("gains.json", json.dumps(d.gains, indent=2) + "\n")
+    out.write_text("design.json", json.dumps(report, indent=2) + "\n")
     if not np.all(settled):
         late = [names[j] for j in np.flatnonzero(~settled)]
         print(
             f"NOT verified: {', '.join(late)}: the sampled settling time "
             f"extrapolated to dt -> 0 misses T* by more than 2 dt"
         )
-    print(f"wrote gains.json, design.json to {args.out}")
-    return 0 if report["verified"] else 1
+    return report

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from ._options import add_figure_options
@@ -21,7 +22,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--out",
-        type=Path,
+        type=str,
         default=Path("out"),
         help="output directory (default: out/)",
     )
@@ -39,27 +40,49 @@ def add_parser(sub) -> None:
         "disk: DIR/<controller>.html and DIR/all.html (all four side by "
         "side)",
     )
+    # Hidden: the paper's horizon is 5 s; a shorter run exists for the
+    # tests of interrupted outputs (docs/guarantees.md).
     p.add_argument(
-        "--no-sampled-data",
-        action="store_true",
-        help="skip the extra table and figure of the sampled-data laws "
-        "(SD-FIDC, I-CTSM; beyond the paper)",
+        "--t-final", type=_t_final, default=None, help=argparse.SUPPRESS
+    )
+    p.add_argument(
+        "--sampled-data",
+        type=Path,
+        metavar="DIR",
+        help="also run the sampled-data laws (SD-FIDC, I-CTSM; beyond the "
+        "paper) and write their table beside FIDC and CTSM, and a figure, "
+        "to DIR (its own manifest; about 6 s more)",
     )
     p.set_defaults(func=run)
 
 
+def _t_final(text: str) -> float:
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number > 0 [s]; got {text!r}"
+        )
+    return value
+
+
 def run(args) -> int:
     """Run the paper's comparison and write its outputs."""
-    from ..paper import run_paper
+    from ..paper import T_FINAL, run_paper
 
     rollouts = run_paper(
         args.out,
+        t_final=T_FINAL if args.t_final is None else args.t_final,
         figures=not args.no_figures,
         echo=print,
         fmt=args.format,
         dpi=args.dpi,
     )
-    if not args.no_sampled_data:
+    if args.sampled_data is not None:
         _sampled_data(rollouts, args)
     if args.html is not None:
         _write_pages(rollouts, args.html)
@@ -69,18 +92,21 @@ def run(args) -> int:
 def _sampled_data(rollouts, args) -> None:
     """Add the sampled-data laws' table and figure (beyond the paper)."""
     from ..loading import load_robot
+    from ..paper import T_FINAL
     from ..paper_sampled import sampled_data_comparison
 
+    out = args.sampled_data
     written = sampled_data_comparison(
         rollouts,
         load_robot("paper_2dof"),
-        args.out,
+        out,
         figures=not args.no_figures,
         echo=print,
         fmt=args.format,
         dpi=args.dpi,
+        t_final=T_FINAL if args.t_final is None else args.t_final,
     )
-    print(f"wrote {', '.join(p.name for p in written)} to {args.out}/")
+    print(f"wrote {', '.join(p.name for p in written)} to {out}/")
 
 
 def _write_pages(rollouts, directory) -> None:

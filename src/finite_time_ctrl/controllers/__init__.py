@@ -4,29 +4,40 @@ FIDC and the three it is compared with (IDC, CTSM, CFPD+), and, beyond
 the paper, PID (a stateful computed-torque law) and the sampled-data
 SampledFIDC and ImplicitCTSM (laws that know their torque is held).
 Every class that declares a ``cli_name`` is in
-:mod:`~finite_time_ctrl.controllers.registry`.
+:mod:`~finite_time_ctrl.controllers.registry`. Real
+conditions wrap any of them (:class:`ControllerWrapper`): sensing
+(:class:`NoisySensors`), delay (:class:`TorqueDelay`) and a torque-rate
+limit (:class:`TorqueRateLimit`).
 """
 
+from ._wrapper import ControllerWrapper
 from .base import Controller, InverseDynamicsController
 from .cfpd_plus import CFPDPlus
 from .ctsm import CTSM
+from .delayed import TorqueDelay
 from .fidc import FIDC
 from .idc import IDC
 from .implicit_ctsm import ImplicitCTSM
 from .pid import PID
+from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
 from .sampled_fidc import SampledFIDC
+from .sensing import NoisySensors
 
 __all__ = [
     "CFPDPlus",
     "CTSM",
     "Controller",
+    "ControllerWrapper",
     "FIDC",
     "IDC",
     "ImplicitCTSM",
     "InverseDynamicsController",
+    "NoisySensors",
     "PID",
     "SampledFIDC",
+    "TorqueDelay",
+    "TorqueRateLimit",
     "controller_class",
     "registered",
 ]

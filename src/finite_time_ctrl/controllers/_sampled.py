@@ -103,6 +103,17 @@ class SampledData:
 
     #: ``ftc track`` passes its ``--dt`` to laws that set this.
     takes_dt = True
+    #: The period :meth:`default_gains_for` gives, the paper's [s].
+    default_dt = 1e-3
+
+    @classmethod
+    def default_gains_for(cls, robot, q):
+        """Return the continuous law's defaults and ``dt`` = 1 ms.
+
+        The period is not a gain, but the law needs it to be built; 1 ms
+        is the paper's (``ftc track`` replaces it by its ``--dt``).
+        """
+        return {**super().default_gains_for(robot, q), "dt": cls.default_dt}
 
     def _init_sampled(self, dt):
         self.dt = check_period(dt, where=type(self).__name__)
