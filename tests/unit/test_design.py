@@ -189,6 +189,8 @@ def test_gains_design_refuses_bad_specifications(paper_arm):
         design.fidc_gains_for(paper_arm, traj, Q0, settling_time=1, damping=-1)
     with pytest.raises(ftc.ShapeError, match="nq=2"):
         design.fidc_gains_for(paper_arm, traj, [1.0], settling_time=1)
+    with pytest.raises(ftc.SettingError, match=r"q0\[1\]=nan"):
+        design.fidc_gains_for(paper_arm, traj, [1.0, np.nan], settling_time=1)
 
 
 # -- effort budget --------------------------------------------------------

@@ -36,6 +36,18 @@ def _positive(text: str) -> float:
     return value
 
 
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number; got {text!r}"
+        )
+    return value
+
+
 def _fraction(text: str) -> float:
     try:
         value = float(text)
@@ -94,7 +106,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--a1",
-        type=float,
+        type=_finite,
         default=0.5,
         help="position exponent of Eq. (7), in (0, 1) (default 0.5)",
     )
@@ -143,7 +155,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--initial-offset",
-        type=float,
+        type=_finite,
         default=0.1,
         help="initial position error on every joint [rad] (as ftc track)",
     )

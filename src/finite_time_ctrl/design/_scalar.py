@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import math
 
+from ..exceptions import SettingError, SimulationError
+
 #: Factor by which the homogeneous norm falls per stage.
 SHRINK = 0.1
 #: Relative accuracy asked of each RK4 step, in the homogeneous scale.
@@ -107,6 +109,10 @@ class ScalarFIDC:
         Returns:
             The settling time [s].
         """
+        if not (math.isfinite(x1) and math.isfinite(x2)):
+            raise SettingError(
+                f"the initial error must be finite; got e0={x1!r}, de0={x2!r}"
+            )
         t = 0.0  # [s]
         rho = self.norm(x1, x2)
         if rho == 0.0:
@@ -144,6 +150,13 @@ class ScalarFIDC:
                 h *= min(4.0, max(0.2, 0.9 * (rtol / max(err, 1e-300)) ** 0.2))
                 if reached:
                     break
+            else:
+                raise SimulationError(
+                    f"the settling-time integration of Eq. (14) (kp="
+                    f"{self.kp!r}, kd={self.kd!r}, a1={self.a1!r}) took "
+                    f"{MAX_STEPS} steps in one stage without the norm "
+                    f"falling by {SHRINK}; loosen rtol (now {rtol!r})"
+                )
             stage_times.append(t_stage)
             rho = self.norm(x1, x2)
             if rho == 0.0:

@@ -82,6 +82,7 @@ def initial_errors(robot, trajectory, q0, v0=None):
 
     Raises:
         ShapeError: If ``q0`` or ``v0`` does not have the robot's size.
+        SettingError: If ``q0`` or ``v0`` is not finite.
     """
     ref = trajectory(trajectory.t_start)
     q0 = np.asarray(q0, dtype=float)
@@ -94,6 +95,12 @@ def initial_errors(robot, trajectory, q0, v0=None):
         raise ShapeError(
             f"v0 has shape {v0.shape} but the robot has nv={robot.nv}"
         )
+    for name, x in (("q0", q0), ("v0", v0)):
+        if not np.all(np.isfinite(x)):
+            i = int(np.argmax(~np.isfinite(x)))
+            raise SettingError(
+                f"{name} must be finite; got {name}[{i}]={float(x[i])!r}"
+            )
     e0 = robot.difference(ref.q, q0).reshape(robot.nv)
     return e0, v0 - ref.v
 
@@ -143,6 +150,7 @@ def fidc_gains_for(
             number > 0.
         GainError: If ``a1`` is outside (0, 1) or ``damping`` is not > 0.
         ShapeError: If ``q0`` or ``v0`` has the wrong size.
+        SettingError: If ``q0`` or ``v0`` is not finite (also).
     """
     T_star = _positive(settling_time, "settling_time", "[s]")
     tol = check_tolerance(tol)

@@ -94,3 +94,11 @@ def test_design_settle_must_be_positive(bad, capsys):
         main(["design", "paper_2dof", "--settle", bad])
     assert exit_.value.code == 2
     assert "must be a finite number > 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option", ["--initial-offset", "--a1"])
+def test_design_numbers_must_be_finite(option, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["design", "paper_2dof", "--settle", "1", option, "nan"])
+    assert exit_.value.code == 2
+    assert "must be a finite number" in capsys.readouterr().err
