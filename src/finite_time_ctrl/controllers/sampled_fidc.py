@@ -30,7 +30,10 @@ class SampledFIDC(SampledData, FIDC):
     assumes the model is exact: with a mismatched plant the predicted
     state is wrong by O(T^2) per period and a floor returns (a paper arm
     whose M22 is 0.76 against the model's 0.62 stops link 2 at 4.5e-3
-    rad, plain FIDC at 3.8e-3).
+    rad, plain FIDC at 3.8e-3). It assumes exact measurements too: the
+    offset estimate differentiates positions three times, and with a
+    position noise of 1e-6 rad the law does worse than FIDC (see
+    docs/theory.md).
 
     Args:
         robot: Nominal robot model (also the model the law predicts with).
