@@ -13,10 +13,11 @@ import sys
 from ..exceptions import FiniteTimeCtrlError
 from . import paper as _paper
 from . import robots as _robots
+from . import study as _study
 from . import track as _track
 from . import view as _view
 
-_SUBCOMMANDS = (_paper, _robots, _track, _view)
+_SUBCOMMANDS = (_paper, _robots, _study, _track, _view)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,165 @@
+"""Build a member's objects in the worker: plant, controller, reference.
+
+Robots are rebuilt from the study's load recipe once per worker thread
+(a Pinocchio model with mimic joints cannot be pickled in pin 4.1) and
+the plant variants (payload, mass scale) once per plant key.
+"""
+
+from __future__ import annotations
+
+import pickle
+import threading
+
+import numpy as np
+import pinocchio as pin
+
+from ..controllers import controller_class
+from ..exceptions import SettingError
+from ..plants import PinocchioPlant
+from ..robot import Robot
+from ..trajectories import PaperTrajectory, Quintic, Sinusoid
+
+#: Radius of the solid sphere a ``plant.payload_mass`` is modelled as [m].
+PAYLOAD_RADIUS = 0.05
+
+_CACHE = threading.local()
+
+
+def nominal_robot(study) -> Robot:
+    """Return the study's robot, built once per thread from its recipe."""
+    robots = _cache("robots")
+    key = pickle.dumps(study.recipe)
+    if key not in robots:
+        robots[key] = study.recipe()
+    return robots[key]
+
+
+def plant_for(study, key: tuple):
+    """Return the plant of a plant key (see :meth:`Study.plant_key`).
+
+    ``plant.payload_mass`` m [kg] adds a solid sphere of mass m and radius
+    :data:`PAYLOAD_RADIUS` centred on the last joint's frame;
+    ``plant.mass_scale`` s multiplies every body's mass and rotational
+    inertia by s (centres of mass unchanged). The controller keeps the
+    nominal robot: these are model errors it does not know about.
+
+    Raises:
+        SettingError: If a payload is negative or a mass scale not > 0.
+    """
+    plants = _cache("plants")
+    full = (pickle.dumps(study.recipe), key)
+    if full in plants:
+        return plants[full]
+    nominal = nominal_robot(study)
+    values = dict(key)
+    payload = values.get("plant.payload_mass", 0.0)
+    scale = values.get("plant.mass_scale", 1.0)
+    if not payload >= 0:
+        raise SettingError(
+            f"plant.payload_mass must be >= 0 [kg]; got {payload!r}"
+        )
+    if not scale > 0:
+        raise SettingError(f"plant.mass_scale must be > 0; got {scale!r}")
+    robot = nominal
+    if payload != 0 or scale != 1:
+        robot = _modified(nominal, payload, scale)
+    plant = PinocchioPlant(robot)
+    for f in study.factors:
+        if f.target == "condition":
+            wrap = study.conditions[f.parameter].plant
+            if wrap is not None:
+                plant = wrap(values[f.name], plant)
+    if len(plants) > 64:  # a sweep of many payloads: keep memory bounded
+        plants.clear()
+    plants[full] = plant
+    return plant
+
+
+def controller_for(study, member: dict, robot: Robot):
+    """Return the member's controller on the nominal robot.
+
+    Raises:
+        GainError: If the member's gains are invalid.
+    """
+    name = member["controller"]
+    gains = dict(study.controllers[name])
+    for f in study.factors:
+        if f.target == "gain":
+            gains[f.parameter] = member[f.name]
+    controller = controller_class(name)(robot, **gains)
+    for f in study.factors:
+        if f.target == "condition":
+            wrap = study.conditions[f.parameter].controller
+            if wrap is not None:
+                controller = wrap(member[f.name], controller)
+    return controller
+
+
+def reference_for(study, member: dict, robot: Robot):
+    """Return the member's trajectory and initial configuration q0.
+
+    Raises:
+        ShapeError, TrajectoryError: If a parameter is invalid.
+    """
+    params = {k: v for k, v in study.trajectory.items() if k != "kind"}
+    for f in study.factors:
+        if f.target == "trajectory":
+            params[f.parameter] = member[f.name]
+    kind = study.trajectory.get("kind", "quintic")
+    mid = 0.5 * (robot.lower_position_limit + robot.upper_position_limit)
+    if not np.all(np.isfinite(mid)):
+        mid = robot.neutral()
+    if kind == "quintic":
+        start = params.get("start", "mid")
+        start = mid if isinstance(start, str) else np.asarray(start, float)
+        offset = np.broadcast_to(
+            np.asarray(params.get("offset", 0.3), float), (robot.nv,)
+        )
+        trajectory = Quintic(
+            robot,
+            start,
+            offset=offset,
+            duration=params.get("duration", study.t_final),
+        )
+    elif kind == "sinusoid":
+        center = params.get("center", "mid")
+        center = mid if isinstance(center, str) else center
+        trajectory = Sinusoid(
+            robot,
+            params.get("amplitude", 0.2),
+            params.get("frequency", 2.0),
+            phase=params.get("phase", 0.0),
+            center=center,
+        )
+    else:
+        trajectory = PaperTrajectory()
+    offset = member.get("initial.offset", study.initial_offset)
+    q0 = robot.integrate(trajectory(0.0).q, np.full(robot.nv, float(offset)))
+    return trajectory, q0
+
+
+def _modified(nominal: Robot, payload: float, scale: float) -> Robot:
+    model = pin.Model(nominal.model)
+    for i in range(1, model.njoints):
+        body = model.inertias[i]
+        model.inertias[i] = pin.Inertia(
+            scale * body.mass, body.lever, scale * body.inertia
+        )
+    if payload:
+        last = model.njoints - 1
+        model.inertias[last] = model.inertias[last] + pin.Inertia.FromSphere(
+            payload, PAYLOAD_RADIUS
+        )
+    return Robot(
+        model,
+        name=f"{nominal.name}+payload{payload:g}kg*mass{scale:g}",
+        urdf_path=nominal.urdf_path,
+        package_dirs=nominal.package_dirs,
+        damping=nominal.damping,
+    )
+
+
+def _cache(name: str) -> dict:
+    if not hasattr(_CACHE, name):
+        setattr(_CACHE, name, {})
+    return getattr(_CACHE, name)

@@ -1,0 +1,156 @@
+"""Split members into chunks, and run one chunk as one batch (in a worker).
+
+A chunk holds members of one plant key (:meth:`Study.plant_key`), so that
+it runs as one :func:`~finite_time_ctrl.simulate_batch` call on one
+thread. Its result is the chunk's rows of the study's table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..exceptions import FiniteTimeCtrlError
+from ..metrics import SETTLING_TOLERANCES, _tol_key, joint_metrics
+from ..simulate import simulate_batch
+from ._build import controller_for, nominal_robot, plant_for, reference_for
+
+#: Status of a member: 0 reached t_final, -1 failed (diverged or could not
+#: be built), -2 not run (its chunk was lost with a worker).
+STATUS = {0: "reached t_final", -1: "failed", -2: "not run"}
+
+#: Most members a chunk holds by default: beyond it batching gains little
+#: (docs/studies.md) and progress and streaming get coarse.
+MAX_CHUNK = 256
+
+#: The metric columns, per member and joint.
+METRICS = (
+    *(f"settling_time_{_tol_key(t)}" for t in SETTLING_TOLERANCES),
+    "final_abs_e",
+    "final_abs_de",
+    "rms_e",
+    "peak_abs_tau",
+    "t_peak_abs_tau",
+    "tau0",
+    "tau_rms_second_difference",
+)
+
+
+def chunks(study, members, chunk_size: int | None, workers: int):
+    """Return the chunks: lists of member rows, one plant key each.
+
+    Args:
+        study: The study.
+        members: Member rows (dicts), in member order.
+        chunk_size: Most members per chunk; ``None`` spreads each plant
+            group over ``workers`` chunks of at most :data:`MAX_CHUNK`.
+        workers: Parallel slots of the executor.
+    """
+    groups: dict[tuple, list[dict]] = {}
+    for m in members:
+        groups.setdefault(study.plant_key(m), []).append(m)
+    out = []
+    for rows in groups.values():
+        size = chunk_size or min(
+            MAX_CHUNK, max(1, math.ceil(len(rows) / max(1, workers)))
+        )
+        out += [rows[i : i + size] for i in range(0, len(rows), size)]
+    return out
+
+
+def run_chunk(study, members: list[dict]):
+    """Run one chunk; return its rows of the table (a pandas DataFrame).
+
+    A member that cannot be built (an invalid gain drawn by a factor) or
+    whose rollout fails is a row with ``success=False``, status -1, its
+    message and NaN metrics; the others run on.
+    """
+    robot = nominal_robot(study)
+    joints = joint_labels(robot)
+    built, failed = [], {}
+    try:
+        plant = plant_for(study, study.plant_key(members[0]))
+    except FiniteTimeCtrlError as err:
+        plant = None
+        failed = {
+            m["member"]: _why("building the plant", err) for m in members
+        }
+    if plant is not None:
+        for m in members:
+            try:
+                controller = controller_for(study, m, robot)
+                trajectory, q0 = reference_for(study, m, robot)
+            except (FiniteTimeCtrlError, ValueError, TypeError) as err:
+                failed[m["member"]] = _why("building the member", err)
+                continue
+            built.append((m, controller, trajectory, q0))
+    results = {}
+    if built:
+        rollouts = simulate_batch(
+            plant,
+            [b[1] for b in built],
+            [b[2] for b in built],
+            np.stack([b[3] for b in built]),
+            t_final=study.n_steps * study.dt,
+            dt=study.dt,
+            throw=False,
+            saturate=study.saturate,
+        )
+        for (m, *_), ro in zip(built, rollouts):
+            results[m["member"]] = ro
+    return _rows(study, members, joints, results, failed)
+
+
+def joint_labels(robot) -> list[str]:
+    """Return one label per velocity: the joint names where they match."""
+    names = robot.joint_names
+    return names if len(names) == robot.nv else robot.velocity_names
+
+
+def failed_rows(study, members, joints, message: str, status: int = -2):
+    """Return the rows of members that did not run (a lost chunk)."""
+    return _rows(
+        study,
+        members,
+        joints,
+        {},
+        {m["member"]: message for m in members},
+        status=status,
+    )
+
+
+def _rows(study, members, joints, results, failed, status=-1):
+    import pandas as pd
+
+    nan = math.nan
+    rows = []
+    for m in members:
+        ro = results.get(m["member"])
+        figures = None
+        if ro is not None and ro.success:
+            figures = joint_metrics(ro)
+            ok, code, msg = True, 0, ro.message
+        elif ro is not None:
+            ok, code, msg = False, -1, ro.message
+        else:
+            ok, code, msg = False, status, failed[m["member"]]
+        names = joints or [None]
+        for j, joint in enumerate(names):
+            row = {**m, "joint": joint, "success": ok, "status": code}
+            row["message"] = msg
+            if figures is None:
+                row.update(dict.fromkeys(METRICS, nan))
+                if study.saturate:
+                    row["saturation_fraction"] = nan
+            else:
+                fig = figures[j]
+                for tol, t in fig.pop("settling_time").items():
+                    row[f"settling_time_{tol}"] = nan if t is None else t
+                row.update(fig)
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _why(stage: str, err: Exception) -> str:
+    return f"{stage}: {type(err).__name__}: {err}"

@@ -1,0 +1,87 @@
+"""Figures of a study: a metric against each factor, a two-factor map."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def draw_figures(members, study, metric, out, fmt="png", dpi=110.0):
+    """Draw the figures of a study; return their paths.
+
+    One figure per factor: the members' worst-joint ``metric`` against the
+    factor, one line per controller; for a grid factor the line is the
+    mean over the seeds (and the other factors) and the band their min to
+    max; a drawn factor is a scatter of every member. With two or more
+    grid factors, a heat map of the mean over the first two, one panel
+    per controller. Failed members are left out (they are counted in
+    the summary's ``success_rate``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    directory = out / "figures"
+    directory.mkdir(parents=True, exist_ok=True)
+    ok = members[members["success"] & np.isfinite(members[metric])]
+    paths = []
+    for f in study.factors:
+        fig, ax = plt.subplots(figsize=(5.0, 3.4))
+        for name, rows in ok.groupby("controller", sort=True):
+            if f.is_grid:
+                g = rows.groupby(f.name)[metric]
+                x = np.array(g.mean().index, dtype=float)
+                ax.plot(x, g.mean().to_numpy(), marker="o", label=name)
+                ax.fill_between(
+                    x, g.min().to_numpy(), g.max().to_numpy(), alpha=0.25
+                )
+            else:
+                ax.scatter(rows[f.name], rows[metric], s=10, label=name)
+        ax.set_xlabel(f.name)
+        ax.set_ylabel(f"{metric} (worst joint)")
+        ax.set_title(f"{study.name}: {metric} against {f.name}")
+        if len(ax.get_legend_handles_labels()[0]):
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        paths.append(_save(fig, directory / f"{metric}_vs_{f.name}", fmt, dpi))
+        plt.close(fig)
+    grid = [f for f in study.factors if f.is_grid]
+    if len(grid) >= 2:
+        paths.append(
+            _heat_map(ok, grid[:2], metric, study, directory, fmt, dpi)
+        )
+    return paths
+
+
+def _heat_map(ok, factors, metric, study, directory, fmt, dpi):
+    import matplotlib.pyplot as plt
+
+    fx, fy = factors
+    names = list(study.controllers)
+    fig, axes = plt.subplots(
+        1, len(names), figsize=(4.6 * len(names), 3.8), squeeze=False
+    )
+    for ax, name in zip(axes[0], names):
+        rows = ok[ok["controller"] == name]
+        table = rows.pivot_table(
+            index=fy.name, columns=fx.name, values=metric, aggfunc="mean"
+        ).reindex(index=sorted(fy.values), columns=sorted(fx.values))
+        image = ax.imshow(table.to_numpy(), origin="lower", aspect="auto")
+        ax.set_xticks(range(table.shape[1]), [f"{v:g}" for v in table.columns])
+        ax.set_yticks(range(table.shape[0]), [f"{v:g}" for v in table.index])
+        ax.set_xlabel(fx.name)
+        ax.set_ylabel(fy.name)
+        ax.set_title(f"{name}: mean {metric}")
+        fig.colorbar(image, ax=ax)
+    fig.tight_layout()
+    path = _save(
+        fig, directory / f"{metric}_map_{fx.name}_{fy.name}", fmt, dpi
+    )
+    plt.close(fig)
+    return path
+
+
+def _save(fig, stem, fmt, dpi):
+    path = stem.with_name(stem.name + f".{fmt}")
+    fig.savefig(path, dpi=dpi)
+    return path

@@ -1,0 +1,150 @@
+"""``run_study``: chunks to an executor, rows back, parts to disk."""
+
+from __future__ import annotations
+
+import sys
+
+from ..exceptions import SettingError
+from ._chunk import chunks, failed_rows, joint_labels, run_chunk
+from ._store import PartStore
+from .executors import resolve
+
+
+def run_study(
+    study,
+    executor=None,
+    *,
+    out=None,
+    resume: bool = False,
+    progress=None,
+    chunk_size: int | None = None,
+):
+    """Run every member of a study; return the tidy table.
+
+    Members are grouped by plant (members with different payloads do not
+    share a batch), split into chunks, and each chunk runs as one
+    one-thread :func:`~finite_time_ctrl.simulate_batch` on the executor.
+    A member that fails is a row with ``success=False``, its status and
+    message; the study goes on.
+
+    Args:
+        study: The :class:`~finite_time_ctrl.study.Study`.
+        executor: ``None`` (local worker processes, one per usable core),
+            ``"in-process"``, a ``dask.distributed.Client``, a scheduler
+            address, or an executor of
+            :mod:`~finite_time_ctrl.study.executors`.
+        out: A directory to stream results into: each finished chunk is
+            one Parquet part file under ``out/parts``, written atomically.
+        resume: With ``out``, skip the members already on disk and run
+            the rest; the returned table holds all of them.
+        progress: ``None`` shows a tqdm bar on a terminal (stderr) and
+            nothing elsewhere; ``False`` never, ``True`` always; a
+            callable is called as ``progress(done, total)`` members after
+            each chunk.
+        chunk_size: Most members per chunk; by default each plant group
+            is spread over the executor's workers, at most 256 per chunk.
+
+    Returns:
+        A pandas DataFrame, one row per member and joint, in member order:
+        ``member``, ``controller``, ``point``, ``seed``, the factors,
+        ``joint``, ``success``, ``status`` (0, -1 failed, -2 not run),
+        ``message`` and the metrics of :data:`~finite_time_ctrl.study.
+        METRICS` (NaN for failed members; a NaN settling time of a
+        successful member means it did not settle).
+
+    Raises:
+        SettingError: If ``resume`` is given without ``out``, the output
+            holds another study's parts, or ``chunk_size`` is invalid.
+        KeyboardInterrupt: On Ctrl-C, after stopping the workers; the
+            parts already written stay on disk.
+    """
+    import pandas as pd
+
+    if resume and out is None:
+        raise SettingError("resume needs out, the directory to resume")
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool)
+        or not isinstance(chunk_size, int)
+        or chunk_size < 1
+    ):
+        raise SettingError(
+            f"chunk_size must be an integer >= 1; got {chunk_size!r}"
+        )
+    from ._build import nominal_robot
+
+    # The parent builds the robot once: a bad robot fails here, at once,
+    # and gives the joint names of rows whose chunk is lost.
+    joints = joint_labels(nominal_robot(study))
+    members = study.members().to_dict("records")
+    store = None
+    done_before = set()
+    if out is not None:
+        store = PartStore(out, study.fingerprint(), resume=resume)
+        done_before = store.done_members() if resume else set()
+    todo = [m for m in members if m["member"] not in done_before]
+    executor, owned = resolve(executor)
+    tables = []
+    bar = _progress(progress, len(members), len(members) - len(todo))
+    try:
+        work = chunks(study, todo, chunk_size, executor.workers)
+        results = executor.map_unordered(
+            run_chunk, [(study, rows) for rows in work]
+        )
+        try:
+            for i, result in results:
+                if isinstance(result, BaseException):
+                    result = failed_rows(
+                        study,
+                        work[i],
+                        joints,
+                        f"not run: {type(result).__name__}: {result}; "
+                        "rerun with resume=True (--resume) to run it",
+                    )
+                elif store is not None:
+                    store.write(result)
+                tables.append(result)
+                bar.update(len(work[i]))
+        finally:
+            results.close()
+    finally:
+        bar.close()
+        if owned:
+            executor.close()
+    if store is not None and done_before:
+        old = store.read()
+        tables.insert(0, old[old["member"].isin(done_before)])
+    if not tables:
+        return pd.DataFrame()
+    table = pd.concat(tables, ignore_index=True)
+    return table.sort_values(["member"], kind="stable", ignore_index=True)
+
+
+class _Callback:
+    def __init__(self, fn, total, done):
+        self.fn, self.total, self.n = fn, total, done
+
+    def update(self, k):
+        self.n += k
+        self.fn(self.n, self.total)
+
+    def close(self):
+        pass
+
+
+def _progress(progress, total, done):
+    """Return a bar-like object with ``update(k)`` and ``close()``."""
+    if callable(progress) and not isinstance(progress, bool):
+        return _Callback(progress, total, done)
+    from tqdm import tqdm
+
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    return tqdm(
+        total=total,
+        initial=done,
+        unit="member",
+        desc="study",
+        disable=not show,
+        file=sys.stderr,
+        smoothing=0.1,
+        mininterval=0.5,
+    )

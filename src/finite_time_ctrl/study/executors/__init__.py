@@ -1,0 +1,55 @@
+"""Where a study's chunks run: this process, local processes, Dask.
+
+Every executor has ``workers`` (parallel slots, used to size chunks),
+``map_unordered(fn, tasks)`` yielding ``(index, result)`` or ``(index,
+exception)`` as chunks finish, ``describe()`` and ``close()``.
+"""
+
+from __future__ import annotations
+
+from .dask_executor import DaskExecutor
+from .in_process import InProcessExecutor
+from .process_pool import ProcessExecutor
+
+__all__ = ["DaskExecutor", "InProcessExecutor", "ProcessExecutor", "resolve"]
+
+
+def resolve(executor):
+    """Return an executor for ``run_study(executor=...)``.
+
+    Args:
+        executor: ``None`` or ``"processes"`` (the default: local worker
+            processes), ``"in-process"``, an executor object, a
+            ``dask.distributed.Client``, or a scheduler address such as
+            ``"tcp://10.0.0.1:8786"``.
+
+    Returns:
+        ``(executor, owned)``: ``owned`` is True when this call created it
+        (the caller closes it).
+
+    Raises:
+        SettingError: If ``executor`` is none of these.
+    """
+    from ...exceptions import SettingError
+
+    if executor is None or executor == "processes":
+        return ProcessExecutor(), True
+    if executor == "in-process":
+        return InProcessExecutor(), True
+    if isinstance(executor, str):
+        if "://" in executor:
+            return DaskExecutor(executor), True
+        raise SettingError(
+            f"executor must be 'processes', 'in-process', a "
+            f"dask.distributed.Client or a scheduler address "
+            f"('tcp://host:8786'); got {executor!r}"
+        )
+    if hasattr(executor, "map_unordered"):
+        return executor, False
+    if type(executor).__name__ == "Client" and hasattr(executor, "submit"):
+        return DaskExecutor(executor), True
+    raise SettingError(
+        f"executor must be 'processes', 'in-process', an executor, a "
+        f"dask.distributed.Client or a scheduler address; got "
+        f"{type(executor).__name__}"
+    )
