@@ -8,6 +8,7 @@ thread. Its result is the chunk's rows of the study's table.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -15,6 +16,8 @@ from ..exceptions import FiniteTimeCtrlError
 from ..metrics import SETTLING_TOLERANCES, _tol_key, joint_metrics
 from ..simulate import simulate_batch
 from ._build import controller_for, nominal_robot, plant_for, reference_for
+
+_BATCH_MEMBER = re.compile(r"^member \d+: ")
 
 #: Status of a member: 0 reached t_final, -1 failed (diverged or could not
 #: be built), -2 not run (its chunk was lost with a worker).
@@ -132,7 +135,8 @@ def _rows(study, members, joints, results, failed, status=-1):
             figures = joint_metrics(ro)
             ok, code, msg = True, 0, ro.message
         elif ro is not None:
-            ok, code, msg = False, -1, ro.message
+            # The batch numbers its members from 0; the table has its own.
+            ok, code, msg = False, -1, _BATCH_MEMBER.sub("", ro.message)
         else:
             ok, code, msg = False, status, failed[m["member"]]
         names = joints or [None]

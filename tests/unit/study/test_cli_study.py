@@ -1,0 +1,170 @@
+"""``ftc study``: its outputs, its errors, and Ctrl-C then --resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+import finite_time_ctrl as ftc
+
+from .test_study_spec import SPEC
+
+SRC = Path(ftc.__file__).resolve().parents[1]
+
+
+def _env():
+    # The subprocess imports this tree, not another install.
+    path = os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")])
+    return dict(os.environ, PYTHONPATH=path, MPLBACKEND="Agg")
+
+
+def _ftc(*argv, cwd, **kw):
+    return subprocess.run(
+        [sys.executable, "-m", "finite_time_ctrl", *argv],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=_env(),
+        timeout=300,
+        check=False,
+        **kw,
+    )
+
+
+def test_study_writes_table_summary_figures_manifest(tmp_path):
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        SPEC.replace(
+            '"gain.a1"', '"gain.Kp" = { values = [30.0, 60.0] }\n"gain.a1"'
+        )
+    )
+    done = _ftc(
+        "study",
+        str(spec),
+        "--out",
+        "o",
+        "--executor",
+        "in-process",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""  # not a terminal: no progress bar
+    out = tmp_path / "o"
+    table = pd.read_parquet(out / "table.parquet")
+    assert len(table) == 2 * 2 * 2 * 2  # Kp x a1 x seeds, 2 joints each
+    summary = pd.read_csv(out / "summary.csv")
+    assert len(summary) == 4 and (summary["members"] == 2).all()
+    assert (summary["success_rate"] == 1.0).all()
+    # The summary's mean is the mean over seeds of the worst joint.
+    worst = table.groupby("member").agg(
+        rms=("rms_e", "max"),
+        kp=("gain.Kp", "first"),
+        a1=("gain.a1", "first"),
+    )
+    mean = worst.groupby(["kp", "a1"])["rms"].mean().to_numpy()
+    pd.testing.assert_series_equal(
+        summary["rms_e_mean"],
+        pd.Series(mean, name="rms_e_mean"),
+        rtol=1e-12,
+    )
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["members"] == 8 and manifest["succeeded"] == 8
+    assert manifest["study"]["factors"][0]["name"] == "gain.Kp"
+    figures = manifest["files"]["figures"]
+    assert any("map" in f for f in figures)  # two grid factors: a heat map
+    for f in figures:
+        assert (out / f).stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["missing.toml"], "missing.toml"),
+        (["s.toml", "--metric", "speed"], "--metric must be one of"),
+        (["s.toml", "--workers", "0"], "must be an integer >= 1"),
+        (["s.toml", "--scheduler", "nonsense"], "scheduler address"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, argv, match):
+    (tmp_path / "s.toml").write_text(SPEC)
+    done = _ftc("study", *argv, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr
+    # One error line, last (argparse prints its usage above it).
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("ftc study: error: ") and match in last
+
+
+def test_ctrl_c_keeps_finished_chunks_and_resume_finishes(tmp_path):
+    spec = tmp_path / "s.toml"
+    # 12 chunks of one member, 1 s each: long enough to interrupt.
+    spec.write_text(
+        SPEC.replace("t_final = 0.1", "t_final = 1.0").replace(
+            "seeds = 2", "seeds = 6"
+        )
+    )
+    argv = [
+        sys.executable,
+        "-m",
+        "finite_time_ctrl",
+        "study",
+        str(spec),
+        "--out",
+        "o",
+        "--workers",
+        "2",
+        "--chunk-size",
+        "1",
+        "--no-figures",
+    ]
+    proc = subprocess.Popen(
+        argv,
+        cwd=tmp_path,
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    parts = tmp_path / "o" / "parts"
+    deadline = time.monotonic() + 120
+    while not list(parts.glob("part-*.parquet")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no chunk finished in 120 s"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+    kept = {p.name: p.read_bytes() for p in parts.glob("part-*.parquet")}
+    assert 1 <= len(kept) < 12
+    for name in kept:  # every part on disk is whole
+        assert len(pd.read_parquet(parts / name)) == 2
+    assert not list(parts.glob(".tmp-*"))
+
+    done = _ftc(
+        "study",
+        str(spec),
+        "--out",
+        "o",
+        "--resume",
+        "--workers",
+        "2",
+        "--chunk-size",
+        "1",
+        "--no-figures",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    for name, data in kept.items():
+        assert (parts / name).read_bytes() == data  # not run again
+    table = pd.read_parquet(tmp_path / "o" / "table.parquet")
+    assert sorted(table["member"].unique()) == list(range(12))
+    assert (table["status"] == 0).all()

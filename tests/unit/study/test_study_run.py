@@ -1,0 +1,169 @@
+"""Running a study: the rows are the rollouts, on every local executor."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import finite_time_ctrl as ftc
+from finite_time_ctrl.exceptions import SettingError
+from finite_time_ctrl.study import Factor, Study, run_study
+from finite_time_ctrl.study._build import plant_for
+from finite_time_ctrl.study.executors import ProcessExecutor
+
+from ._studies import NUMERIC, assert_same_table, small_study
+
+
+def test_a_row_is_the_rollout_simulate_gives(paper_arm):
+    """Cross-check one member against a rollout built by hand."""
+    study = small_study(t_final=0.2, seeds=1)
+    table = run_study(study, "in-process")
+    m = table[(table["plant.payload_mass"] == 0.0)].iloc[:2]
+    assert m["member"].nunique() == 1
+    first = m.iloc[0]
+    fidc = ftc.FIDC(
+        paper_arm, Kp=first["gain.Kp"], Kd=25.0, a1=first["gain.a1"]
+    )
+    ref = ftc.trajectories.PaperTrajectory()
+    q0 = ref(0.0).q + first["initial.offset"]
+    ro = ftc.simulate(paper_arm, fidc, ref, q0, t_final=0.2, dt=1e-3)
+    figures = ftc.metrics.joint_metrics(ro)
+    for j, row in enumerate(m.itertuples()):
+        assert row.joint == paper_arm.joint_names[j]
+        # Same law, same loop, same arithmetic: a batch of one and a batch
+        # of eight differ only in which rows Pinocchio's calls hold.
+        np.testing.assert_allclose(row.rms_e, figures[j]["rms_e"], atol=1e-12)
+        np.testing.assert_allclose(
+            row.peak_abs_tau, figures[j]["peak_abs_tau"], atol=1e-9
+        )
+    assert (m["status"] == 0).all() and m["success"].all()
+
+
+def test_table_has_one_row_per_member_and_joint():
+    study = small_study()
+    table = run_study(study, "in-process", chunk_size=3)
+    n = len(study.members())
+    assert len(table) == 2 * n
+    assert table["member"].tolist() == sorted(list(range(n)) * 2)
+    assert set(table.columns) >= {"joint", "success", "status", "message"}
+    assert set(table.columns) >= set(NUMERIC)
+    assert np.isfinite(table[["rms_e", "peak_abs_tau"]].to_numpy()).all()
+
+
+def test_payload_and_mass_scale_change_the_plant_only(paper_arm):
+    study = Study(
+        robot="paper_2dof",
+        controllers={"idc": {"Kp": 50.0, "Kd": 25.0}},
+        factors=(
+            Factor("plant.payload_mass", values=(0.0, 1.5)),
+            Factor("plant.mass_scale", values=(1.0, 2.0)),
+        ),
+        trajectory={"kind": "paper"},
+    )
+    nominal = pin.computeTotalMass(paper_arm.model)
+    for payload, scale in ((0.0, 1.0), (1.5, 1.0), (0.0, 2.0), (1.5, 2.0)):
+        key = (("plant.payload_mass", payload), ("plant.mass_scale", scale))
+        plant = plant_for(study, key)
+        mass = pin.computeTotalMass(plant.robot.model)
+        # The sphere adds its mass once; the scale multiplies the links'.
+        np.testing.assert_allclose(mass, scale * nominal + payload, rtol=1e-14)
+    table = run_study(study, "in-process")
+    by = table.groupby(["plant.payload_mass", "plant.mass_scale"])["rms_e"]
+    # The controller keeps the nominal model: an exact plant tracks best.
+    assert by.max()[(0.0, 1.0)] < by.max()[(1.5, 2.0)]
+
+
+def test_failed_members_are_rows_and_the_study_goes_on():
+    study = Study(
+        robot="paper_2dof",
+        controllers={"fidc": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}},
+        factors=(
+            Factor("gain.a1", values=(0.5, 1.5)),  # 1.5: outside (0, 1)
+            Factor("gain.Kp", values=(50.0, 1e9)),  # 1e9: diverges at 1 ms
+        ),
+        trajectory={"kind": "paper"},
+        t_final=0.1,
+    )
+    table = run_study(study, "in-process")
+    per = table.groupby("member").first()
+    good = (per["gain.a1"] == 0.5) & (per["gain.Kp"] == 50.0)
+    assert (
+        per.loc[good, "success"].all() and (per.loc[good, "status"] == 0).all()
+    )
+    bad_gain = per[per["gain.a1"] == 1.5]
+    assert (bad_gain["status"] == -1).all()
+    assert bad_gain["message"].str.contains("a1 must lie in the open").all()
+    diverged = per[(per["gain.a1"] == 0.5) & (per["gain.Kp"] == 1e9)]
+    assert (diverged["status"] == -1).all() and not diverged["success"].any()
+    assert diverged["message"].str.contains("reduce dt").all()
+    # The batch's own member numbers do not leak into the table's message.
+    assert not diverged["message"].str.match(r"member \d+:").any()
+    # No number of a failed member is reported: all its metrics are NaN.
+    failed = table[~table["success"]]
+    assert failed[list(NUMERIC)].isna().all().all()
+
+
+def test_local_processes_give_the_in_process_table():
+    study = small_study()
+    here = run_study(study, "in-process", chunk_size=3)
+    there = run_study(study, ProcessExecutor(2), chunk_size=3)
+    assert_same_table(here, there)
+
+
+def test_progress_is_quiet_off_a_terminal(capsys):
+    study = small_study(t_final=0.05, seeds=1)
+    run_study(study, "in-process")  # pytest's stderr is not a terminal
+    assert capsys.readouterr().err == ""
+    run_study(study, "in-process", progress=True)
+    err = capsys.readouterr().err
+    assert "8/8" in err and "member" in err
+    calls = []
+    run_study(study, "in-process", progress=lambda *a: calls.append(a))
+    assert calls[-1] == (8, 8) and capsys.readouterr().err == ""
+
+
+def test_parts_stream_and_resume_finishes_the_rest(tmp_path):
+    study = small_study()
+    n = len(study.members())
+    full = run_study(study, "in-process", chunk_size=3)
+
+    def stop_after_two_chunks(done, total):
+        if done >= 6:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_study(
+            study,
+            "in-process",
+            out=tmp_path,
+            chunk_size=3,
+            progress=stop_after_two_chunks,
+        )
+    parts = sorted((tmp_path / "parts").glob("part-*.parquet"))
+    assert len(parts) == 2
+    assert not list((tmp_path / "parts").glob(".tmp-*"))
+    on_disk = {p.name: p.read_bytes() for p in parts}
+
+    with pytest.raises(SettingError, match="--resume"):
+        run_study(study, "in-process", out=tmp_path)
+    other = small_study(kp=(40.0, 90.0))
+    with pytest.raises(SettingError, match="another study"):
+        run_study(other, "in-process", out=tmp_path, resume=True)
+
+    seen = []
+    table = run_study(
+        study,
+        "in-process",
+        out=tmp_path,
+        resume=True,
+        chunk_size=3,
+        progress=lambda done, total: seen.append(done),
+    )
+    assert seen[0] > 6 and seen[-1] == n  # started from the 6 on disk
+    for p in parts:
+        assert p.read_bytes() == on_disk[p.name]  # not run again
+    assert_same_table(table, full)
+    # Nothing left: a second resume runs no chunk and reads it all back.
+    again = run_study(study, "in-process", out=tmp_path, resume=True)
+    assert_same_table(again, full)
