@@ -100,7 +100,10 @@ def run(args) -> int:
             f"--metric must be one of {list(METRICS)}; got {metric!r}"
         )
     if args.scheduler is not None:
-        executor, _ = resolve(args.scheduler)
+        try:
+            executor, _ = resolve(args.scheduler)
+        except ImportError as err:  # distributed is an optional extra
+            raise SettingError(str(err)) from None
     elif args.executor == "in-process":
         executor, _ = resolve("in-process")
     else:

@@ -80,10 +80,16 @@ def run_chunk(study, members: list[dict]):
             m["member"]: _why("building the plant", err) for m in members
         }
     if plant is not None:
+        # Members sharing their reference parameters share one trajectory
+        # object, which the batch then samples once.
+        references = {}
         for m in members:
             try:
                 controller = controller_for(study, m, robot)
-                trajectory, q0 = reference_for(study, m, robot)
+                key = _reference_key(study, m)
+                if key not in references:
+                    references[key] = reference_for(study, m, robot)
+                trajectory, q0 = references[key]
             except (FiniteTimeCtrlError, ValueError, TypeError) as err:
                 failed[m["member"]] = _why("building the member", err)
                 continue
@@ -154,6 +160,14 @@ def _rows(study, members, joints, results, failed, status=-1):
                 row.update(fig)
             rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _reference_key(study, member) -> tuple:
+    return tuple(
+        member[f.name]
+        for f in study.factors
+        if f.target in ("trajectory", "initial")
+    )
 
 
 def _why(stage: str, err: Exception) -> str:
