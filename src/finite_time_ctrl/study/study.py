@@ -40,8 +40,10 @@ class Study:
 
     Args:
         robot: A name or URDF path for :func:`~finite_time_ctrl.load_robot`
-            (with ``robot_options``), or a :class:`~finite_time_ctrl.Robot`
-            made by ``load_robot`` (its ``recipe`` is what workers use).
+            (with ``robot_options``), a :class:`~finite_time_ctrl.Robot`
+            made by ``load_robot`` (kept as its ``recipe``: that is what
+            workers receive), or such a recipe, a picklable callable
+            returning the Robot.
         controllers: Controller CLI names (``ftc track --controller``) to
             their base gains; gain factors override them per member.
         factors: The :class:`Factor` objects.
@@ -98,10 +100,12 @@ class Study:
                     "finite_time_ctrl.load_robot(name_or_urdf) or pass the "
                     "name or path itself"
                 )
-        elif not isinstance(robot, str):
+            # What ships to the workers: the recipe, never the model.
+            object.__setattr__(self, "robot", robot.recipe)
+        elif not (isinstance(robot, str) or callable(robot)):
             raise SettingError(
-                f"robot must be a name, a URDF path or a Robot from "
-                f"load_robot; got {type(robot).__name__}"
+                f"robot must be a name, a URDF path, a Robot from "
+                f"load_robot or its recipe; got {type(robot).__name__}"
             )
         factors = tuple(self.factors)
         for f in factors:
@@ -218,8 +222,8 @@ class Study:
     @property
     def recipe(self):
         """The picklable callable that builds the nominal robot."""
-        if isinstance(self.robot, Robot):
-            return self.robot.recipe
+        if callable(self.robot):
+            return self.robot
         from ..loading import load_robot
 
         return functools.partial(load_robot, self.robot, **self.robot_options)
@@ -289,9 +293,15 @@ class Study:
 
     def describe(self) -> dict:
         """Return the study as JSON-ready data (for the manifest)."""
-        robot = (
-            self.robot.name if isinstance(self.robot, Robot) else self.robot
-        )
+        robot = self.robot
+        if isinstance(robot, functools.partial):
+            robot = {
+                "recipe": f"{robot.func.__module__}.{robot.func.__name__}",
+                "args": _plain(robot.args),
+                "keywords": _plain(robot.keywords),
+            }
+        elif callable(robot):
+            robot = {"recipe": repr(robot)}
         return {
             "name": self.name,
             "robot": robot,
@@ -337,4 +347,6 @@ def _plain(obj):
         return [_plain(x) for x in obj]
     if isinstance(obj, np.generic):
         return obj.item()
-    return obj
+    if obj is None or isinstance(obj, (str, int, float, bool)):
+        return obj
+    return repr(obj)

@@ -36,6 +36,9 @@ def test_dask_gives_the_in_process_table(client):
     assert_same_table(here, there)
     # The client is the caller's: run_study leaves it open.
     assert client.status == "running"
+    # By address (ftc study --scheduler): a client of its own, closed after.
+    by_address = run_study(study, client.scheduler.address, chunk_size=3)
+    assert_same_table(here, by_address)
 
 
 def test_a_worker_killed_mid_study_loses_nothing(client):

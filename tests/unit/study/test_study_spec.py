@@ -181,3 +181,21 @@ def test_bad_spec_names_the_file_and_the_key(tmp_path, text, match):
     with pytest.raises(SettingError, match=match) as info:
         load_study(path)
     assert "bad.toml" in str(info.value)
+
+
+def test_a_robot_ships_as_its_load_recipe(paper_arm):
+    """The paper arm has a mimic joint: pickling its model would crash."""
+    import functools
+    import pickle
+
+    study = Study(
+        robot=paper_arm,
+        controllers={"idc": {"Kp": 1.0, "Kd": 1.0}},
+        trajectory={"kind": "paper"},
+    )
+    shipped = pickle.loads(pickle.dumps(study))
+    assert isinstance(shipped.robot, functools.partial)
+    rebuilt = shipped.recipe()
+    assert rebuilt.nv == paper_arm.nv and rebuilt.has_mimic
+    assert study.describe()["robot"]["recipe"].endswith("load_robot")
+    assert study.fingerprint() == shipped.fingerprint()
