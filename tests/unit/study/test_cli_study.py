@@ -168,3 +168,56 @@ def test_ctrl_c_keeps_finished_chunks_and_resume_finishes(tmp_path):
     table = pd.read_parquet(tmp_path / "o" / "table.parquet")
     assert sorted(table["member"].unique()) == list(range(12))
     assert (table["status"] == 0).all()
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a pty")
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_bar_on_a_terminal_unless_quiet(tmp_path, quiet):
+    import pty
+
+    (tmp_path / "s.toml").write_text(SPEC)
+    master, slave = pty.openpty()
+    # A new pty is 0 columns wide, where tqdm draws nothing; a terminal
+    # has a width.
+    import fcntl
+    import struct
+    import termios
+
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    argv = [
+        sys.executable,
+        "-m",
+        "finite_time_ctrl",
+        "study",
+        "s.toml",
+        "--out",
+        "o",
+        "--executor",
+        "in-process",
+        "--no-figures",
+    ]
+    proc = subprocess.Popen(
+        argv + (["--quiet"] if quiet else []),
+        cwd=tmp_path,
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=slave,
+    )
+    os.close(slave)
+    proc.communicate(timeout=120)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:  # the terminal closed with the process
+            break
+        if not data:
+            break
+        chunks.append(data)
+    os.close(master)
+    err = b"".join(chunks).decode(errors="replace")
+    assert proc.returncode == 0
+    if quiet:
+        assert err == ""
+    else:
+        assert "4/4" in err and "member/s" in err
