@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 
 import numpy as np
 
@@ -79,13 +80,23 @@ def run_chunk(study, members: list[dict]):
         failed = {
             m["member"]: _why("building the plant", err) for m in members
         }
+    notes = {}
     if plant is not None:
         # Members sharing their reference parameters share one trajectory
         # object, which the batch then samples once.
         references = {}
         for m in members:
             try:
-                controller = controller_for(study, m, robot)
+                # A gain the theory does not cover (FIDC's a2 off 2a1/(1+a1))
+                # warns: the warning goes in the member's message, not on
+                # every worker's stderr.
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    controller = controller_for(study, m, robot)
+                if caught:
+                    notes[m["member"]] = "; ".join(
+                        f"warning: {w.message}" for w in caught
+                    )
                 key = _reference_key(study, m)
                 if key not in references:
                     references[key] = reference_for(study, m, robot)
@@ -108,7 +119,7 @@ def run_chunk(study, members: list[dict]):
         )
         for (m, *_), ro in zip(built, rollouts):
             results[m["member"]] = ro
-    return _rows(study, members, joints, results, failed)
+    return _rows(study, members, joints, results, failed, notes=notes)
 
 
 def joint_labels(robot) -> list[str]:
@@ -129,7 +140,7 @@ def failed_rows(study, members, joints, message: str, status: int = -2):
     )
 
 
-def _rows(study, members, joints, results, failed, status=-1):
+def _rows(study, members, joints, results, failed, status=-1, notes=None):
     import pandas as pd
 
     nan = math.nan
@@ -145,6 +156,8 @@ def _rows(study, members, joints, results, failed, status=-1):
             ok, code, msg = False, -1, _BATCH_MEMBER.sub("", ro.message)
         else:
             ok, code, msg = False, status, failed[m["member"]]
+        if notes and m["member"] in notes:
+            msg = f"{msg}; {notes[m['member']]}"
         names = joints or [None]
         for j, joint in enumerate(names):
             row = {**m, "joint": joint, "success": ok, "status": code}

@@ -167,3 +167,19 @@ def test_parts_stream_and_resume_finishes_the_rest(tmp_path):
     # Nothing left: a second resume runs no chunk and reads it all back.
     again = run_study(study, "in-process", out=tmp_path, resume=True)
     assert_same_table(again, full)
+
+
+def test_a_warning_of_the_law_is_in_the_members_message():
+    """FIDC warns when a2 leaves 2 a1 / (1 + a1): Theorem 1 then fails."""
+    study = Study(
+        robot="paper_2dof",
+        controllers={"fidc": {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}},
+        factors=(Factor("gain.a2", values=(0.5, 2 * 0.5 / 1.5)),),
+        trajectory={"kind": "paper"},
+        t_final=0.05,
+    )
+    per = run_study(study, "in-process").groupby("member").first()
+    assert per["success"].all()
+    off, on = per.iloc[0], per.iloc[1]
+    assert "warning: a2=0.5 differs from 2*a1/(1+a1)" in off["message"]
+    assert "warning" not in on["message"]
