@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import os
 import sys
+from pathlib import Path
 
-from ..exceptions import SettingError
+from ..exceptions import (
+    FiniteTimeCtrlError,
+    RobotNotFoundError,
+    SettingError,
+)
+from ..registry import find_robot
 from ._chunk import chunks, failed_rows, joint_labels, run_chunk
 from ._store import PartStore
 from .executors import resolve
@@ -55,6 +62,11 @@ def run_study(
     Raises:
         SettingError: If ``resume`` is given without ``out``, the output
             holds another study's parts, or ``chunk_size`` is invalid.
+        RobotNotFoundError: If the robot's name or URDF path does not
+            resolve (checked before any worker starts).
+        FiniteTimeCtrlError: If not one chunk could run, the error of the
+            first (a robot that does not load, e.g. an unknown locked
+            joint: a :class:`~finite_time_ctrl.exceptions.ModelError`).
         KeyboardInterrupt: On Ctrl-C, after stopping the workers; the
             parts already written stay on disk.
     """
@@ -70,11 +82,7 @@ def run_study(
         raise SettingError(
             f"chunk_size must be an integer >= 1; got {chunk_size!r}"
         )
-    from ._build import nominal_robot
-
-    # The parent builds the robot once: a bad robot fails here, at once,
-    # and gives the joint names of rows whose chunk is lost.
-    joints = joint_labels(nominal_robot(study))
+    _check_robot_exists(study)
     members = study.members().to_dict("records")
     store = None
     done_before = set()
@@ -83,7 +91,7 @@ def run_study(
         done_before = store.done_members() if resume else set()
     todo = [m for m in members if m["member"] not in done_before]
     executor, owned = resolve(executor)
-    tables = []
+    tables, lost = [], []
     bar = _progress(progress, len(members), len(members) - len(todo))
     try:
         work = chunks(study, todo, chunk_size, executor.workers)
@@ -93,16 +101,11 @@ def run_study(
         try:
             for i, result in results:
                 if isinstance(result, BaseException):
-                    result = failed_rows(
-                        study,
-                        work[i],
-                        joints,
-                        f"not run: {type(result).__name__}: {result}; "
-                        "rerun with resume=True (--resume) to run it",
-                    )
-                elif store is not None:
-                    store.write(result)
-                tables.append(result)
+                    lost.append((i, result))
+                else:
+                    if store is not None:
+                        store.write(result)
+                    tables.append(result)
                 bar.update(len(work[i]))
         finally:
             results.close()
@@ -110,6 +113,24 @@ def run_study(
         bar.close()
         if owned:
             executor.close()
+    if lost and not tables and not done_before:
+        first = lost[0][1]
+        if isinstance(first, FiniteTimeCtrlError):
+            # Not one chunk ran: a study-level error (a robot that does not
+            # load), not a member's.
+            raise first
+    if lost:
+        joints = _joint_labels(study, tables)
+        for i, err in lost:
+            tables.append(
+                failed_rows(
+                    study,
+                    work[i],
+                    joints,
+                    f"not run: {type(err).__name__}: {err}; rerun with "
+                    "resume=True (--resume) to run it",
+                )
+            )
     if store is not None and done_before:
         old = store.read()
         tables.insert(0, old[old["member"].isin(done_before)])
@@ -117,6 +138,38 @@ def run_study(
         return pd.DataFrame()
     table = pd.concat(tables, ignore_index=True)
     return table.sort_values(["member"], kind="stable", ignore_index=True)
+
+
+def _check_robot_exists(study) -> None:
+    """Fail at once on a robot name or URDF path that does not resolve.
+
+    The robot itself is loaded by the workers only: loading it here too
+    would delay every worker's start by a load (seconds on a busy
+    machine).
+    """
+    robot = study.robot
+    if not isinstance(robot, str):
+        return
+    path = Path(robot).expanduser()
+    if path.suffix.lower() == ".urdf" or os.sep in robot:
+        if not path.is_file():
+            raise RobotNotFoundError(f"URDF file not found: {path}")
+        return
+    if not path.is_file():
+        find_robot(robot)
+
+
+def _joint_labels(study, tables) -> list:
+    """Return the joint labels of the rows: from a finished chunk if any."""
+    for table in tables:
+        first = table["member"].iloc[0]
+        return table.loc[table["member"] == first, "joint"].tolist()
+    from ._build import nominal_robot
+
+    try:
+        return joint_labels(nominal_robot(study))
+    except FiniteTimeCtrlError:
+        return [None]
 
 
 class _Callback:

@@ -274,8 +274,10 @@ class Study:
         rows = []
         for p, point in enumerate(points):
             for s in range(self.seeds):
-                rng = np.random.default_rng([self.seed, p, s + 1])
-                drawn = {f.name: f.draw(rng) for f in draws}
+                drawn = {}
+                if draws:  # a generator costs about 1 ms: only when drawn
+                    rng = np.random.default_rng([self.seed, p, s + 1])
+                    drawn = {f.name: f.draw(rng) for f in draws}
                 for cname in self.controllers:
                     rows.append(
                         {

@@ -183,3 +183,52 @@ def test_a_warning_of_the_law_is_in_the_members_message():
     off, on = per.iloc[0], per.iloc[1]
     assert "warning: a2=0.5 differs from 2*a1/(1+a1)" in off["message"]
     assert "warning" not in on["message"]
+
+
+def test_a_robot_that_does_not_load_fails_the_study_not_its_members():
+    from finite_time_ctrl.exceptions import ModelError, RobotNotFoundError
+
+    base = small_study(t_final=0.05, seeds=1)
+    typo = Study(**{**base.__dict__, "robot": "pnda"})
+    with pytest.raises(RobotNotFoundError, match="panda"):
+        run_study(typo, "in-process")
+    locked = Study(
+        **{**base.__dict__, "robot_options": {"locked_joints": ["nope"]}}
+    )
+    with pytest.raises(ModelError, match="nope"):
+        run_study(locked, "in-process")
+
+
+class _LosesOneChunk:
+    """An executor whose second chunk is lost, as with a dead worker."""
+
+    workers = 1
+
+    def map_unordered(self, fn, tasks):
+        for i, task in enumerate(tasks):
+            yield i, (RuntimeError("worker lost") if i == 1 else fn(*task))
+
+    def describe(self):
+        return {"executor": "test"}
+
+    def close(self):
+        pass
+
+
+def test_a_lost_chunk_is_rows_not_run_and_resume_runs_them(tmp_path):
+    study = small_study(t_final=0.05)
+    table = run_study(study, _LosesOneChunk(), out=tmp_path, chunk_size=3)
+    per = table.groupby("member").first()
+    lost = per[per["status"] == -2]
+    # Chunks are cut per plant: the second is the 4th to 6th members with
+    # the first payload.
+    members = study.members()
+    first_plant = members[members["plant.payload_mass"] == 0.0]
+    assert lost.index.tolist() == first_plant["member"].iloc[3:6].tolist()
+    assert lost["message"].str.contains("worker lost").all()
+    assert not lost["success"].any()
+    # Rows keep the joint labels, from the chunks that ran.
+    assert set(table["joint"]) == {"joint1", "joint2"}
+    rerun = run_study(study, "in-process", out=tmp_path, resume=True)
+    assert (rerun.groupby("member")["status"].first() == 0).all()
+    assert_same_table(rerun, run_study(study, "in-process", chunk_size=3))
