@@ -64,7 +64,7 @@ def chunks(study, members, chunk_size: int | None, workers: int):
 
 
 def run_chunk(study, members: list[dict]):
-    """Run one chunk; return its rows of the table (a pandas DataFrame).
+    """Run one chunk; return its rows of the table, as columns.
 
     A member that cannot be built (an invalid gain drawn by a factor) or
     whose rollout fails is a row with ``success=False``, status -1, its
@@ -129,7 +129,7 @@ def joint_labels(robot) -> list[str]:
 
 
 def failed_rows(study, members, joints, message: str, status: int = -2):
-    """Return the rows of members that did not run (a lost chunk)."""
+    """Return, as columns, the rows of members that did not run."""
     return _rows(
         study,
         members,
@@ -141,8 +141,11 @@ def failed_rows(study, members, joints, message: str, status: int = -2):
 
 
 def _rows(study, members, joints, results, failed, status=-1, notes=None):
-    import pandas as pd
+    """Return the rows as columns (name -> list).
 
+    Not a DataFrame: the workers then never import pandas, which would
+    slow every worker's start.
+    """
     nan = math.nan
     rows = []
     for m in members:
@@ -172,7 +175,7 @@ def _rows(study, members, joints, results, failed, status=-1, notes=None):
                     row[f"settling_time_{tol}"] = nan if t is None else t
                 row.update(fig)
             rows.append(row)
-    return pd.DataFrame(rows)
+    return {key: [row[key] for row in rows] for key in rows[0]}
 
 
 def _reference_key(study, member) -> tuple:

@@ -103,6 +103,7 @@ def run_study(
                 if isinstance(result, BaseException):
                     lost.append((i, result))
                 else:
+                    result = pd.DataFrame(result)
                     if store is not None:
                         store.write(result)
                     tables.append(result)
@@ -123,12 +124,14 @@ def run_study(
         joints = _joint_labels(study, tables)
         for i, err in lost:
             tables.append(
-                failed_rows(
-                    study,
-                    work[i],
-                    joints,
-                    f"not run: {type(err).__name__}: {err}; rerun with "
-                    "resume=True (--resume) to run it",
+                pd.DataFrame(
+                    failed_rows(
+                        study,
+                        work[i],
+                        joints,
+                        f"not run: {type(err).__name__}: {err}; rerun with "
+                        "resume=True (--resume) to run it",
+                    )
                 )
             )
     if store is not None and done_before:
