@@ -13,7 +13,7 @@ Panda members (1 s at 1 ms, FIDC over a 32 x 32 grid of a1 and Kp) on
 then the cost model: robot-steps/s of one one-thread batch of 256 on one
 core for the paper's arm, the UR5 and the Panda. Every wall time includes
 starting the processes and loading the robot in each, as a user's run
-does.
+does. Needs ``distributed`` (the ``test`` or ``cluster`` extra).
 """
 
 from __future__ import annotations
