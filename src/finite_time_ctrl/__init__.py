@@ -5,7 +5,7 @@ finite-time inverse dynamics controller (FIDC) of [SuZheng2011]_ and the
 three controllers it is compared with.
 """
 
-from . import integrators, metrics, plants, trajectories
+from . import design, integrators, metrics, plants, trajectories
 from ._sig import sig
 from ._version import __version__
 from .controllers import (
@@ -15,7 +15,9 @@ from .controllers import (
     PID,
     CFPDPlus,
     Controller,
+    ImplicitCTSM,
     InverseDynamicsController,
+    SampledFIDC,
 )
 from .exceptions import (
     FiniteTimeCtrlError,
@@ -47,6 +49,7 @@ __all__ = [
     "FiniteTimeCtrlError",
     "GainError",
     "IDC",
+    "ImplicitCTSM",
     "InverseDynamicsController",
     "LimitWarning",
     "ModelError",
@@ -58,6 +61,7 @@ __all__ = [
     "RobotNotFoundError",
     "RolloutFileError",
     "Rollout",
+    "SampledFIDC",
     "SettingError",
     "ShapeError",
     "SimulationError",
@@ -65,6 +69,7 @@ __all__ = [
     "ViewerError",
     "__version__",
     "check_limits",
+    "design",
     "integrators",
     "known_robots",
     "load_robot",

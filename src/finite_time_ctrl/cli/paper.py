@@ -45,6 +45,14 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--t-final", type=_t_final, default=None, help=argparse.SUPPRESS
     )
+    p.add_argument(
+        "--sampled-data",
+        type=Path,
+        metavar="DIR",
+        help="also run the sampled-data laws (SD-FIDC, I-CTSM; beyond the "
+        "paper) and write their table beside FIDC and CTSM, and a figure, "
+        "to DIR (its own manifest; about 6 s more)",
+    )
     p.set_defaults(func=run)
 
 
@@ -74,9 +82,31 @@ def run(args) -> int:
         fmt=args.format,
         dpi=args.dpi,
     )
+    if args.sampled_data is not None:
+        _sampled_data(rollouts, args)
     if args.html is not None:
         _write_pages(rollouts, args.html)
     return 0
+
+
+def _sampled_data(rollouts, args) -> None:
+    """Add the sampled-data laws' table and figure (beyond the paper)."""
+    from ..loading import load_robot
+    from ..paper import T_FINAL
+    from ..paper_sampled import sampled_data_comparison
+
+    out = args.sampled_data
+    written = sampled_data_comparison(
+        rollouts,
+        load_robot("paper_2dof"),
+        out,
+        figures=not args.no_figures,
+        echo=print,
+        fmt=args.format,
+        dpi=args.dpi,
+        t_final=T_FINAL if args.t_final is None else args.t_final,
+    )
+    print(f"wrote {', '.join(p.name for p in written)} to {out}/")
 
 
 def _write_pages(rollouts, directory) -> None:

@@ -1,8 +1,10 @@
 """The controllers of [SuZheng2011]_ and the contract they share.
 
-FIDC and the three it is compared with (IDC, CTSM, CFPD+), and PID, a
-stateful computed-torque law beyond the paper. Every class that declares a
-``cli_name`` is in :mod:`~finite_time_ctrl.controllers.registry`. Real
+FIDC and the three it is compared with (IDC, CTSM, CFPD+), and, beyond
+the paper, PID (a stateful computed-torque law) and the sampled-data
+SampledFIDC and ImplicitCTSM (laws that know their torque is held).
+Every class that declares a ``cli_name`` is in
+:mod:`~finite_time_ctrl.controllers.registry`. Real
 conditions wrap any of them (:class:`ControllerWrapper`): sensing
 (:class:`NoisySensors`), delay (:class:`TorqueDelay`) and a torque-rate
 limit (:class:`TorqueRateLimit`).
@@ -15,9 +17,11 @@ from .ctsm import CTSM
 from .delayed import TorqueDelay
 from .fidc import FIDC
 from .idc import IDC
+from .implicit_ctsm import ImplicitCTSM
 from .pid import PID
 from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
+from .sampled_fidc import SampledFIDC
 from .sensing import NoisySensors
 
 __all__ = [
@@ -27,9 +31,11 @@ __all__ = [
     "ControllerWrapper",
     "FIDC",
     "IDC",
+    "ImplicitCTSM",
     "InverseDynamicsController",
     "NoisySensors",
     "PID",
+    "SampledFIDC",
     "TorqueDelay",
     "TorqueRateLimit",
     "controller_class",
