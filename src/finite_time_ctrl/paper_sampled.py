@@ -17,6 +17,7 @@ import numpy as np
 
 from .controllers import ImplicitCTSM, SampledFIDC
 from .metrics import settling_time, torque_rms_second_difference
+from .outputs import atomic_write
 from .paper import DT, GAINS, Q0, T_FINAL
 from .report import rounded
 from .simulate import simulate
@@ -166,6 +167,6 @@ def _figure(rollouts, out, fmt, dpi) -> Path:
     )
     fig.tight_layout()
     path = out / f"sampled_data.{fmt}"
-    fig.savefig(path, dpi=dpi)
+    atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
     plt.close(fig)
     return path

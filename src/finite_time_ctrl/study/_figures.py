@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..outputs import atomic_write
+
 
 def draw_figures(members, study, metric, out, fmt="png", dpi=110.0):
     """Draw the figures of a study; return their paths.
@@ -83,5 +85,5 @@ def _heat_map(ok, factors, metric, study, directory, fmt, dpi):
 
 def _save(fig, stem, fmt, dpi):
     path = stem.with_name(stem.name + f".{fmt}")
-    fig.savefig(path, dpi=dpi)
+    atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
     return path

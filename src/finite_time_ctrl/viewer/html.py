@@ -25,6 +25,7 @@ import umsgpack
 from meshcat.geometry import threejs_type
 
 from ..exceptions import SettingError
+from ..outputs import atomic_write_text
 from ..robot import Robot
 from . import _layout, _scene
 from ._tree import SceneState
@@ -215,8 +216,9 @@ def export_html(
     page = render_page(window.state.commands(), info, title)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(page, encoding="utf-8")
-    return path
+    # Atomic: a page interrupted or failed half-way never replaces one
+    # that plays.
+    return atomic_write_text(path, page)
 
 
 def _gzip_b64(data: bytes) -> str:
