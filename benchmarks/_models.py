@@ -68,7 +68,12 @@ def load(name: str) -> Case:
     if name == "panda":
         ids = [model.getJointId(j) for j in _PANDA_FINGERS]
         model = pin.buildReducedModel(model, ids, pin.neutral(model))
-    robot = ftc.Robot(model, name=name, urdf_path=path)
+    # Coulomb friction off: the cases time the loop against the Pinocchio
+    # calls of one RK4 substep, and the regularised friction of some URDFs
+    # (Talos) would make the plant take dozens of substeps per period.
+    robot = ftc.Robot(
+        model, name=name, urdf_path=path, coulomb_friction=np.zeros(model.nv)
+    )
     n = robot.nv
     # Eq. (16)'s shape on every joint, amplitudes a few tenths of a radian
     # about the middle of each joint's range (the neutral configuration
