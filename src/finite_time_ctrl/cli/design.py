@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+from ._options import add_tracking_options, finite_float, positive_float
 from ._robot_options import add_robot_options, load_cli_robot
 
 _EPILOG = """\
@@ -22,30 +23,6 @@ O(dt) ("T sim"); the verification runs dt and dt/2 and extrapolates to
 dt -> 0 ("T dt->0"), which must meet T* within two periods, and reports
 the floor the hold leaves (docs/design.md).
 """
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(
-            f"must be a finite number > 0; got {text!r}"
-        )
-    return value
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(
-            f"must be a finite number; got {text!r}"
-        )
-    return value
 
 
 def _fraction(text: str) -> float:
@@ -78,7 +55,7 @@ def add_parser(sub) -> None:
     p.add_argument("robot", help="robot name or URDF path")
     p.add_argument(
         "--settle",
-        type=_positive,
+        type=positive_float,
         required=True,
         help="settling time T* of every joint [s]",
     )
@@ -100,65 +77,43 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--tol",
-        type=_positive,
+        type=positive_float,
         default=1e-3,
         help="position tolerance settled to [rad] (default 1e-3)",
     )
     p.add_argument(
         "--a1",
-        type=_finite,
+        type=finite_float,
         default=0.5,
         help="position exponent of Eq. (7), in (0, 1) (default 0.5)",
     )
     p.add_argument(
         "--damping",
-        type=_positive,
+        type=positive_float,
         default=None,
         help="shape kd / kp^((2 - a2)/2) (default 1.84, the paper's link 1)",
     )
     p.add_argument(
         "--dt",
-        type=_positive,
+        type=positive_float,
         default=1e-3,
         help="control period of the verification [s] (default 1e-3)",
     )
     p.add_argument(
         "--t-final",
-        type=_positive,
+        type=positive_float,
         default=None,
         help="verification duration [s] (default 2 T* + 1)",
     )
     p.add_argument(
         "--accuracy",
-        type=_positive,
+        type=positive_float,
         default=None,
         help="also report the largest dt whose predicted floor is below "
         "this [rad]",
     )
     add_robot_options(p)
-    p.add_argument(
-        "--lock",
-        action="append",
-        default=[],
-        metavar="JOINT",
-        help="lock a joint at its neutral value (repeatable)",
-    )
-    p.add_argument(
-        "--amplitude",
-        default="0.3",
-        help="sinusoid amplitude per joint [rad] (as ftc track)",
-    )
-    p.add_argument(
-        "--frequency",
-        default="2.0",
-        help="sinusoid frequency per joint [rad/s] (as ftc track)",
-    )
-    p.add_argument(
-        "--initial-offset",
-        type=_finite,
-        default=0.1,
-        help="initial position error on every joint [rad] (as ftc track)",
-    )
+    add_tracking_options(p)
     p.add_argument(
         "--out",
         type=str,
@@ -198,6 +153,11 @@ def _design_into(out, args) -> dict:
     from ..simulate import simulate
     from .track import _center_and_span, _floats, _trajectory
 
+    if not math.isfinite(args.initial_offset):
+        raise SettingError(
+            f"--initial-offset must be a finite number [rad]; got "
+            f"{args.initial_offset!r}"
+        )
     robot = load_cli_robot("design", args, args.robot, locked_joints=args.lock)
     center, span = _center_and_span(robot)
     args.trajectory, args.center, args.file = "sinusoid", None, None

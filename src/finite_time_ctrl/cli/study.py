@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ._options import add_figure_options
+from ._options import add_figure_options, positive_int
 
 
 def add_parser(sub) -> None:
@@ -43,12 +43,12 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         help="local worker processes (default: the usable cores)",
     )
     p.add_argument(
         "--chunk-size",
-        type=_positive_int,
+        type=positive_int,
         help="most members per batch (default: spread over the workers, "
         "at most 256)",
     )
@@ -68,20 +68,6 @@ def add_parser(sub) -> None:
     )
     add_figure_options(p)
     p.set_defaults(func=run)
-
-
-def _positive_int(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(
-            f"must be an integer >= 1; got {text!r}"
-        )
-    return value
 
 
 def run(args) -> int:

@@ -6,7 +6,11 @@ import json
 import math
 from pathlib import Path
 
-from ._options import add_figure_options
+from ._options import (
+    add_figure_options,
+    add_tracking_options,
+    positive_int,
+)
 from ._robot_options import add_robot_options, load_cli_robot
 from .view import _port
 
@@ -63,13 +67,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("robot", help="robot name or URDF path")
     add_robot_options(p)
-    p.add_argument(
-        "--lock",
-        action="append",
-        default=[],
-        metavar="JOINT",
-        help="lock a joint at its neutral value (repeatable)",
-    )
+    add_tracking_options(p)
     p.add_argument(
         "--friction",
         type=float,
@@ -96,16 +94,6 @@ def add_parser(sub) -> None:
         )
     p.add_argument("--trajectory", choices=TRAJECTORIES, default="sinusoid")
     p.add_argument(
-        "--amplitude",
-        default="0.3",
-        help="sinusoid amplitude per joint [rad] (default 0.3)",
-    )
-    p.add_argument(
-        "--frequency",
-        default="2.0",
-        help="sinusoid frequency per joint [rad/s] (default 2)",
-    )
-    p.add_argument(
         "--offset",
         default="0.5",
         help="quintic displacement per joint [rad] (default 0.5)",
@@ -127,12 +115,6 @@ def add_parser(sub) -> None:
         "--center",
         default=None,
         help="centre configuration, nq comma-separated values",
-    )
-    p.add_argument(
-        "--initial-offset",
-        type=float,
-        default=0.1,
-        help="initial position error on every joint [rad] (default 0.1)",
     )
     p.add_argument(
         "--t-final", type=float, default=2.0, help="duration [s] (default 2)"
@@ -192,7 +174,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--record-every",
-        type=_record_every,
+        type=positive_int,
         default=1,
         metavar="K",
         help="keep every K-th sample (and the last) in rollout.npz and the "
@@ -390,32 +372,7 @@ def _center_and_span(robot):
 
 
 def _substeps(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(
-            f"must be an integer >= 1 (omit it for automatic substeps); "
-            f"got {text!r}"
-        )
-    return value
-
-
-def _record_every(text: str) -> int:
-    import argparse
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(
-            f"must be an integer >= 1; got {text!r}"
-        )
-    return value
+    return positive_int(text, " (omit it for automatic substeps)")
 
 
 def _floats(text, name, error=None, size=None):

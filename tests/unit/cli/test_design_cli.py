@@ -97,8 +97,12 @@ def test_design_settle_must_be_positive(bad, capsys):
 
 
 @pytest.mark.parametrize("option", ["--initial-offset", "--a1"])
-def test_design_numbers_must_be_finite(option, capsys):
-    with pytest.raises(SystemExit) as exit_:
-        main(["design", "paper_2dof", "--settle", "1", option, "nan"])
-    assert exit_.value.code == 2
-    assert "must be a finite number" in capsys.readouterr().err
+def test_design_numbers_must_be_finite(option, capsys, tmp_path):
+    argv = ["design", "paper_2dof", "--settle", "1", option, "nan"]
+    try:  # refused by argparse (SystemExit) or by the command (exit 2)
+        status = main([*argv, "--out", str(tmp_path / "d")])
+    except SystemExit as exit_:
+        status = exit_.code
+    assert status == 2
+    err = capsys.readouterr().err
+    assert "must be a finite number" in err and option in err
