@@ -18,6 +18,7 @@ from ..exceptions import SettingError
 from ..plants import PinocchioPlant
 from ..robot import Robot
 from ..trajectories import PaperTrajectory, Quintic, Sinusoid
+from .conditions import member_seed
 
 #: Radius of the solid sphere a ``plant.payload_mass`` is modelled as [m].
 PAYLOAD_RADIUS = 0.05
@@ -66,9 +67,11 @@ def plant_for(study, key: tuple):
     plant = PinocchioPlant(robot)
     for f in study.factors:
         if f.target == "condition":
-            wrap = study.conditions[f.parameter].plant
-            if wrap is not None:
-                plant = wrap(values[f.name], plant)
+            cond = study.condition(f.parameter)
+            if cond.plant is not None:
+                # Plants are shared by members of other seeds: no seed.
+                extra = {"dt": study.dt, "seed": None} if cond.context else {}
+                plant = cond.plant(values[f.name], plant, **extra)
     if len(plants) > 64:  # a sweep of many payloads: keep memory bounded
         plants.clear()
     plants[full] = plant
@@ -89,9 +92,17 @@ def controller_for(study, member: dict, robot: Robot):
     controller = controller_class(name)(robot, **gains)
     for f in study.factors:
         if f.target == "condition":
-            wrap = study.conditions[f.parameter].controller
-            if wrap is not None:
-                controller = wrap(member[f.name], controller)
+            cond = study.condition(f.parameter)
+            if cond.controller is not None:
+                extra = {}
+                if cond.context:
+                    seed = member_seed(
+                        study.seed, member["point"], member["seed"]
+                    )
+                    extra = {"dt": study.dt, "seed": seed}
+                controller = cond.controller(
+                    member[f.name], controller, **extra
+                )
     return controller
 
 

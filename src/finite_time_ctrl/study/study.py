@@ -21,7 +21,7 @@ import numpy as np
 from ..controllers import controller_class
 from ..exceptions import SettingError
 from ..robot import Robot
-from .conditions import Condition
+from .conditions import BUILT_IN, Condition
 from .factor import Factor
 
 #: Reference kinds and the parameters each takes (``trajectory.<name>``).
@@ -63,9 +63,11 @@ class Study:
         robot_options: Keyword arguments of ``load_robot``.
         saturate: Clip torques to the URDF effort limits (as
             ``simulate(saturate=True)``); adds ``saturation_fraction``.
-        conditions: Real-condition options by name (noise, delay,
-            disturbance): a :class:`~finite_time_ctrl.study.Condition`
-            whose wrappers the factor ``condition.<name>`` parameterises.
+        conditions: Real-condition options by name, beside the built-in
+            ``noise``, ``velocity_noise``, ``delay`` and ``disturbance``
+            (:data:`~finite_time_ctrl.study.conditions.BUILT_IN`): a
+            :class:`~finite_time_ctrl.study.Condition` whose wrappers the
+            factor ``condition.<name>`` parameterises.
         name: A label for the outputs.
 
     Raises:
@@ -211,12 +213,16 @@ class Study:
                 f"factor {f.name!r}: the initial state takes 'offset'"
             )
         elif f.target == "condition":
-            cond = self.conditions.get(param)
-            if not isinstance(cond, Condition):
+            if not isinstance(self.condition(param), Condition):
+                known = sorted({*BUILT_IN, *self.conditions})
                 raise SettingError(
-                    f"factor {f.name!r}: no condition {param!r} is given "
-                    f"to the study (conditions: {sorted(self.conditions)})"
+                    f"factor {f.name!r}: no condition {param!r} is built in "
+                    f"or given to the study (conditions: {known})"
                 )
+
+    def condition(self, name: str):
+        """Return the condition ``name``: the study's own, else built in."""
+        return self.conditions.get(name, BUILT_IN.get(name))
 
     # ------------------------------------------------------------------
     @property
@@ -245,7 +251,7 @@ class Study:
             if f.target == "plant"
             or (
                 f.target == "condition"
-                and self.conditions[f.parameter].plant is not None
+                and self.condition(f.parameter).plant is not None
             )
         )
 
