@@ -105,8 +105,8 @@ def test_bad_factors_are_refused_by_name(kwargs, match):
             "takes",
         ),
         (
-            {"factors": (Factor("condition.noise", values=(1.0,)),)},
-            "no condition 'noise'",
+            {"factors": (Factor("condition.backlash", values=(1.0,)),)},
+            "no condition 'backlash'",
         ),
         ({"t_final": 0.2005}, "multiple of dt"),
         ({"dt": -1.0}, "dt must be a finite number > 0"),
