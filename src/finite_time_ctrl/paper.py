@@ -12,6 +12,7 @@ from pathlib import Path
 
 from .controllers import controller_class
 from .loading import load_robot
+from .progress import progress_bar
 from .report import metrics_document
 from .simulate import simulate
 from .trajectories import PaperTrajectory
@@ -121,7 +122,14 @@ def format_table(document: dict) -> str:
 
 
 def run_paper(
-    out, *, figures=True, echo=print, fmt="png", dpi=110, t_final=T_FINAL
+    out,
+    *,
+    figures=True,
+    echo=print,
+    fmt="png",
+    dpi=110,
+    t_final=T_FINAL,
+    progress=None,
 ):
     """Reproduce Section 5 and write its outputs to ``out``.
 
@@ -148,6 +156,8 @@ def run_paper(
         t_final: Duration [s]; the paper's 5 s by default (shorter runs
             are for tests of the outputs, the figures keep the paper's
             axes).
+        progress: A progress bar on stderr: ``None`` on a terminal only,
+            True or False always or never.
 
     Returns:
         The rollouts keyed by controller label.
@@ -173,26 +183,38 @@ def run_paper(
         "dpi": dpi,
     }
     rollouts = {}
+    bar = progress_bar(
+        len(controllers) + bool(figures),
+        desc="ftc paper",
+        unit="step",
+        show=progress,
+    )
     with OutputDir(out, "ftc paper", settings) as staged:
         try:
             for name, ctrl in controllers.items():
+                bar.set_postfix_str(name)
                 ro = simulate(
                     plant, ctrl, trajectory, Q0, t_final=t_final, dt=DT
                 )
                 ro.save(staged.path(f"{name}.npz"))
                 staged.add(f"{name}.npz")
                 rollouts[name] = ro
+                bar.update(1)
             document = metrics_document(rollouts, controllers)
             staged.write_text("metrics.json", _dumps(document))
             if figures:
                 from .figures import paper_figures
 
+                bar.set_postfix_str("figures")
                 for path in paper_figures(
                     rollouts, staged.staging, fmt=fmt, dpi=dpi
                 ):
                     staged.add(path.name)
+                bar.update(1)
         except KeyboardInterrupt as err:
+            bar.close()
             _keep_what_is_done(staged, rollouts, controllers, figures, err)
+        bar.close()
         staged.commit()
     if echo is not None:
         echo(format_table(document))

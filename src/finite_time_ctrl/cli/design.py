@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+from ..progress import progress_bar
 from ._options import add_tracking_options, finite_float, positive_float
 from ._robot_options import add_robot_options, load_cli_robot
 
@@ -115,6 +116,9 @@ def add_parser(sub) -> None:
     add_robot_options(p)
     add_tracking_options(p)
     p.add_argument(
+        "--quiet", action="store_true", help="no progress bar on stderr"
+    )
+    p.add_argument(
         "--out",
         type=str,
         default=Path("out/design"),
@@ -174,6 +178,13 @@ def _design_into(out, args) -> dict:
             f"{t_final!r} s, settle={T_star!r} s"
         )
     kw = {} if args.damping is None else {"damping": args.damping}
+    bar = progress_bar(
+        3 + (args.effort_budget is not None),
+        desc="ftc design",
+        unit="step",
+        show=False if args.quiet else None,
+    )
+    bar.set_postfix_str("gains")
     d = design.fidc_gains_for(
         robot,
         trajectory,
@@ -183,6 +194,7 @@ def _design_into(out, args) -> dict:
         tol=args.tol,
         **kw,
     )
+    bar.update(1)
     effort = None
     limits = None
     if args.effort_limits is not None:
@@ -191,6 +203,7 @@ def _design_into(out, args) -> dict:
             (robot.nv,),
         )
     if args.effort_budget is not None:
+        bar.set_postfix_str("effort budget")
         effort = design.fastest_within_effort(
             robot,
             trajectory,
@@ -201,7 +214,9 @@ def _design_into(out, args) -> dict:
             dt=args.dt,
             limits=limits,
         )
+        bar.update(1)
         if effort.speedup < 1.0:
+            bar.close()
             fastest = T_star / effort.speedup
             raise SettingError(
                 f"--settle {T_star:g} needs more than --effort-budget "
@@ -213,10 +228,13 @@ def _design_into(out, args) -> dict:
     ctrl = d.controller(robot)
     sim_T = {}
     for dt in (args.dt, 0.5 * args.dt):
+        bar.set_postfix_str(f"verify at dt={dt:g} s")
         ro = simulate(
             robot, ctrl, trajectory, q0, t_final=t_final, dt=dt, throw=False
         )
+        bar.update(1)
         if not ro.success:
+            bar.close()
             raise SettingError(
                 f"the verification rollout failed: {ro.message}; try a "
                 f"smaller --dt or a longer --settle"
@@ -224,6 +242,7 @@ def _design_into(out, args) -> dict:
         sim_T[dt] = np.array(
             [np.inf if s is None else s for s in settling_time(ro, args.tol)]
         )
+    bar.close()
     ro = simulate(robot, ctrl, trajectory, q0, t_final=t_final, dt=args.dt)
     # The hold shifts the sampled transient by O(dt); two periods remove
     # that term (Richardson), leaving the sample grid's quantization

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ._options import add_figure_options
+from ._options import add_figure_options, positive_float
 
 
 def add_parser(sub) -> None:
@@ -43,7 +43,7 @@ def add_parser(sub) -> None:
     # Hidden: the paper's horizon is 5 s; a shorter run exists for the
     # tests of interrupted outputs (docs/guarantees.md).
     p.add_argument(
-        "--t-final", type=_t_final, default=None, help=argparse.SUPPRESS
+        "--t-final", type=positive_float, default=None, help=argparse.SUPPRESS
     )
     p.add_argument(
         "--sampled-data",
@@ -53,21 +53,10 @@ def add_parser(sub) -> None:
         "paper) and write their table beside FIDC and CTSM, and a figure, "
         "to DIR (its own manifest; about 6 s more)",
     )
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress bar on stderr"
+    )
     p.set_defaults(func=run)
-
-
-def _t_final(text: str) -> float:
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(
-            f"must be a finite number > 0 [s]; got {text!r}"
-        )
-    return value
 
 
 def run(args) -> int:
@@ -81,6 +70,7 @@ def run(args) -> int:
         echo=print,
         fmt=args.format,
         dpi=args.dpi,
+        progress=False if args.quiet else None,
     )
     if args.sampled_data is not None:
         _sampled_data(rollouts, args)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import sys
 from pathlib import Path
 
 from ..exceptions import (
@@ -191,16 +190,8 @@ def _progress(progress, total, done):
     """Return a bar-like object with ``update(k)`` and ``close()``."""
     if callable(progress) and not isinstance(progress, bool):
         return _Callback(progress, total, done)
-    from tqdm import tqdm
+    from ..progress import progress_bar
 
-    show = sys.stderr.isatty() if progress is None else bool(progress)
-    return tqdm(
-        total=total,
-        initial=done,
-        unit="member",
-        desc="study",
-        disable=not show,
-        file=sys.stderr,
-        smoothing=0.1,
-        mininterval=0.5,
+    return progress_bar(
+        total, desc="study", unit="member", show=progress, done=done
     )

@@ -173,21 +173,10 @@ def test_ctrl_c_keeps_finished_chunks_and_resume_finishes(tmp_path):
 @pytest.mark.skipif(sys.platform == "win32", reason="needs a pty")
 @pytest.mark.parametrize("quiet", [False, True])
 def test_progress_bar_on_a_terminal_unless_quiet(tmp_path, quiet):
-    import pty
+    from tests.terminal import run_on_a_terminal
 
     (tmp_path / "s.toml").write_text(SPEC)
-    master, slave = pty.openpty()
-    # A new pty is 0 columns wide, where tqdm draws nothing; a terminal
-    # has a width.
-    import fcntl
-    import struct
-    import termios
-
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
     argv = [
-        sys.executable,
-        "-m",
-        "finite_time_ctrl",
         "study",
         "s.toml",
         "--out",
@@ -196,27 +185,10 @@ def test_progress_bar_on_a_terminal_unless_quiet(tmp_path, quiet):
         "in-process",
         "--no-figures",
     ]
-    proc = subprocess.Popen(
-        argv + (["--quiet"] if quiet else []),
-        cwd=tmp_path,
-        env=_env(),
-        stdout=subprocess.PIPE,
-        stderr=slave,
+    status, err = run_on_a_terminal(
+        argv + (["--quiet"] if quiet else []), cwd=tmp_path, env=_env()
     )
-    os.close(slave)
-    proc.communicate(timeout=120)
-    chunks = []
-    while True:
-        try:
-            data = os.read(master, 4096)
-        except OSError:  # the terminal closed with the process
-            break
-        if not data:
-            break
-        chunks.append(data)
-    os.close(master)
-    err = b"".join(chunks).decode(errors="replace")
-    assert proc.returncode == 0
+    assert status == 0
     if quiet:
         assert err == ""
     else:
