@@ -8,13 +8,13 @@ period T of Section 5 of [SuZheng2011]_; the plant steps over the period.
 
 from __future__ import annotations
 
-import math
 import numbers
 import os
 from collections.abc import Sequence
 
 import numpy as np
 
+from ._checks import positive_number
 from ._loop import run_loop
 from ._members import batch_law
 from ._memory import check_memory
@@ -449,20 +449,7 @@ def _check_sizes(what, obj, plant):
 
 
 def _positive_number(x, name):
-    if (
-        isinstance(x, bool)
-        or not isinstance(x, numbers.Real)
-        or not math.isfinite(x)
-        or x <= 0
-    ):
-        raise SettingError(
-            f"{name} must be a finite number > 0 [s]; got {name}={x!r}"
-        )
-    if isinstance(x, np.floating) and x.dtype.itemsize < 8:
-        # np.float32(1e-3) is 0.0010000000475 in binary; the number meant
-        # is its shortest decimal, 0.001, which t_final / dt must divide.
-        return float(str(x))
-    return float(x)
+    return positive_number(x, name, "[s]")
 
 
 def _record_every(k) -> int:

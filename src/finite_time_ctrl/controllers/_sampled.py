@@ -48,6 +48,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._checks import positive_number
 from ..exceptions import SettingError
 from ..plants.pinocchio_plant import PinocchioPlant
 
@@ -79,16 +80,7 @@ def check_period(dt, name="dt", where="the sampled-data law") -> float:
     Raises:
         SettingError: If ``dt`` is not a finite number > 0.
     """
-    try:
-        value = float(dt)
-    except (TypeError, ValueError):
-        value = math.nan
-    if isinstance(dt, bool) or not (math.isfinite(value) and value > 0):
-        raise SettingError(
-            f"{name} must be a finite number > 0 [s], the control period "
-            f"of {where}; got {name}={dt!r}"
-        )
-    return value
+    return positive_number(dt, name, "[s]", f", the control period of {where}")
 
 
 class SampledData:

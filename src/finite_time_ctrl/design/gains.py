@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import positive_number
 from ..controllers import FIDC
 from ..exceptions import GainError, SettingError, ShapeError
 from ._scalar import ScalarFIDC
@@ -250,12 +251,4 @@ def _speedup(law, e0, de0, T_star, tol):
 
 
 def _positive(x, name, unit):
-    try:
-        value = float(x)
-    except (TypeError, ValueError):
-        value = math.nan
-    if isinstance(x, bool) or not (math.isfinite(value) and value > 0):
-        raise SettingError(
-            f"{name} must be a finite number > 0 {unit}; got {name}={x!r}"
-        )
-    return value
+    return positive_number(x, name, unit)
