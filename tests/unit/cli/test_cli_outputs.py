@@ -91,8 +91,11 @@ def test_a_second_run_into_a_busy_directory_is_refused(tmp_path, capsys):
             "finite_time_ctrl",
             "track",
             "paper_2dof",
+            # Long enough (200 000 periods, about 10 s) to be still
+            # running when the second run has loaded its robot; it is
+            # terminated as soon as that run was refused.
             "--t-final",
-            "20",
+            "2000",
             "--dt",
             "0.01",
             "--no-figures",
