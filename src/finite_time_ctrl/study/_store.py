@@ -10,10 +10,10 @@ the parts hold.
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from ..exceptions import SettingError
+from ..outputs import atomic_write, atomic_write_text
 
 #: The part files' directory inside a study's output directory.
 PARTS = "parts"
@@ -56,9 +56,9 @@ class PartStore:
                 " pass resume=True (--resume) to finish that study, or "
                 "choose another --out"
             )
-        for leftover in self.parts.glob(".tmp-*"):
-            leftover.unlink()  # a write interrupted before os.replace
-        _atomic_write(stamp, json.dumps({"fingerprint": fingerprint}).encode())
+        for leftover in self.parts.glob(".*.tmp"):
+            leftover.unlink()  # left by a process killed while writing
+        atomic_write_text(stamp, json.dumps({"fingerprint": fingerprint}))
 
     def done_members(self) -> set[int]:
         """Return the member ids the part files already hold."""
@@ -75,10 +75,9 @@ class PartStore:
         first = int(table["member"].min())
         path = self.parts / f"part-{first:09d}-{table['member'].nunique()}"
         path = path.with_suffix(".parquet")
-        tmp = self.parts / f".tmp-{path.name}-{os.getpid()}"
-        table.to_parquet(tmp, index=False)
-        os.replace(tmp, path)
-        return path
+        # Through a temporary name, removed if anything (Ctrl-C included)
+        # interrupts the write: a part on disk is always whole.
+        return atomic_write(path, lambda f: table.to_parquet(f, index=False))
 
     def read(self):
         """Return every part's rows as one DataFrame, in member order."""
@@ -91,9 +90,3 @@ class PartStore:
             [pd.read_parquet(p) for p in paths], ignore_index=True
         )
         return table.sort_values(["member"], kind="stable", ignore_index=True)
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".tmp-{path.name}-{os.getpid()}")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)

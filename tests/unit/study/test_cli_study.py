@@ -147,7 +147,8 @@ def test_ctrl_c_keeps_finished_chunks_and_resume_finishes(tmp_path):
     assert 1 <= len(kept) < 12
     for name in kept:  # every part on disk is whole
         assert len(pd.read_parquet(parts / name)) == 2
-    assert not list(parts.glob(".tmp-*"))
+    # Nothing but whole parts and the study's stamp: no temporary file.
+    assert {p.name for p in parts.iterdir()} == {*kept, "study.json"}
 
     done = _ftc(
         "study",

@@ -142,7 +142,9 @@ def test_parts_stream_and_resume_finishes_the_rest(tmp_path):
         )
     parts = sorted((tmp_path / "parts").glob("part-*.parquet"))
     assert len(parts) == 2
-    assert not list((tmp_path / "parts").glob(".tmp-*"))
+    assert not [
+        p for p in (tmp_path / "parts").iterdir() if p.name.startswith(".")
+    ]
     on_disk = {p.name: p.read_bytes() for p in parts}
 
     with pytest.raises(SettingError, match="--resume"):
@@ -232,3 +234,21 @@ def test_a_lost_chunk_is_rows_not_run_and_resume_runs_them(tmp_path):
     rerun = run_study(study, "in-process", out=tmp_path, resume=True)
     assert (rerun.groupby("member")["status"].first() == 0).all()
     assert_same_table(rerun, run_study(study, "in-process", chunk_size=3))
+
+
+def test_an_interrupted_part_write_leaves_no_file(tmp_path, monkeypatch):
+    """Ctrl-C while a part is written: no part, no temporary beside it."""
+    import pandas as pd
+
+    from finite_time_ctrl.study._store import PartStore
+
+    store = PartStore(tmp_path, "f", resume=False)
+
+    def half_then_interrupt(self, f, **kwargs):
+        f.write(b"PAR1 half a file")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", half_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        store.write(pd.DataFrame({"member": [0, 1]}))
+    assert [p.name for p in (tmp_path / "parts").iterdir()] == ["study.json"]
