@@ -157,7 +157,7 @@ def simulate_batch(
     and ``dt``. Controllers of one class on one robot are stacked into one
     law (:meth:`~finite_time_ctrl.Controller.stack`); others run group by
     group. Batching pays where Pinocchio's work per call is large against
-    Python's overhead: on a 7-DOF arm a batch of 256 runs about 2x the
+    Python's overhead: on a 7-DOF arm a batch of 256 runs about 5x the
     robot-steps per second of one rollout after another; on the paper's
     2-DOF arm with its mimic rotor, whose forward dynamics is solved member
     by member, it gains little.
