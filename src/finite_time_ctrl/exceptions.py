@@ -64,3 +64,7 @@ class ModelWarning(UserWarning):
 
 class LimitWarning(UserWarning):
     """A reference leaves the robot's position or velocity limits."""
+
+
+class EngineUnavailableWarning(RuntimeWarning):
+    """The compiled engine cannot run here: rollouts use NumPy alone."""

@@ -138,6 +138,7 @@ class Robot:
         damping.flags.writeable = False  # change it by assignment
         self._damping = damping
         self._has_damping = bool(np.any(damping != 0.0))
+        self._engine_dynamics = None  # the engine's copy is out of date
 
     @property
     def coulomb_friction(self) -> np.ndarray:
@@ -164,6 +165,7 @@ class Robot:
         coulomb.flags.writeable = False
         self._coulomb = coulomb
         self._has_coulomb = bool(np.any(coulomb != 0.0))
+        self._engine_dynamics = None
 
     @property
     def coulomb_velocity(self) -> float:
@@ -179,6 +181,7 @@ class Robot:
                 f"got coulomb_velocity={value!r}"
             )
         self._coulomb_velocity = value
+        self._engine_dynamics = None
 
     @property
     def armature(self) -> np.ndarray:
@@ -218,6 +221,7 @@ class Robot:
             }
         state = self.__dict__.copy()
         state["_pools"] = {}
+        state["_engine_dynamics"] = None  # rebuilt by the engine on need
         return state
 
     def __setstate__(self, state):

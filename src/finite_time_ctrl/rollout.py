@@ -73,6 +73,11 @@ class Rollout:
     saturated: np.ndarray | None = None
 
     @property
+    def engine(self) -> str:
+        """Which loop ran: ``"cpp"`` (the compiled engine) or ``"numpy"``."""
+        return self.settings.get("engine", "numpy")
+
+    @property
     def dt(self) -> float:
         """The control (sampling) period [s]."""
         return float(self.settings["dt"])

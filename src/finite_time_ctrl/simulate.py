@@ -16,6 +16,7 @@ import numpy as np
 
 from ._checks import positive_number
 from ._loop import run_loop
+from .engine._plan import choose as choose_engine
 from ._members import batch_law
 from ._memory import check_memory
 from ._threads import using_threads
@@ -44,6 +45,7 @@ def simulate(
     check_limits: str | None = None,
     record_every: int = 1,
     max_memory: float | None = None,
+    engine: str = "auto",
 ) -> Rollout:
     """Simulate one sampled-data tracking loop.
 
@@ -84,6 +86,13 @@ def simulate(
         max_memory: Largest memory the record may take [bytes]; default
             ``MAX_MEMORY`` of :mod:`finite_time_ctrl._memory` (2 GiB).
             Checked before anything is allocated.
+        engine: ``"auto"`` runs the compiled engine
+            (:mod:`finite_time_ctrl.engine`) when it knows every part of
+            the rollout (a built-in law on a PinocchioPlant with RK4), and
+            NumPy otherwise; ``"numpy"`` forces the NumPy path (so does
+            the environment variable ``FTC_ENGINE=numpy``); ``"cpp"``
+            requires the engine. ``Rollout.engine`` says which ran; both
+            give the same numbers to 1e-12.
 
     Returns:
         The :class:`Rollout` of the ``t_final / dt + 1`` samples (fewer
@@ -122,6 +131,7 @@ def simulate(
         n_threads=1,
         record_every=record_every,
         max_memory=max_memory,
+        engine=engine,
         single=True,
     )
     rollout = rollouts[0]
@@ -144,9 +154,10 @@ def simulate_batch(
     throw: bool = True,
     saturate: bool = False,
     check_limits: str | None = None,
-    n_threads: int = 1,
+    n_threads: int | None = None,
     record_every: int = 1,
     max_memory: float | None = None,
+    engine: str = "auto",
 ) -> list[Rollout]:
     r"""Simulate N sampled-data tracking loops of one plant in lockstep.
 
@@ -184,12 +195,16 @@ def simulate_batch(
         record_every: As in :func:`~finite_time_ctrl.simulate`.
         max_memory: As in :func:`~finite_time_ctrl.simulate`, for the
             whole batch.
-        n_threads: OpenMP threads of Pinocchio's batched calls, at most
-            the members and the usable cores. One by default: measured on
-            a 2-core machine, a batch of 256 Panda rollouts on 2 threads
-            fell from 171 000 to 22 000 robot-steps/s whenever the machine
-            was busy, while one thread held; to use several cores, run
-            several one-thread batches in processes.
+        engine: As in :func:`~finite_time_ctrl.simulate`.
+        n_threads: Threads, at most the members and the usable cores. On
+            the engine, members are handed to the threads one at a time
+            (a thread slowed by other work on its core takes fewer), and
+            the default is every usable core. On the NumPy path they are
+            the OpenMP threads of Pinocchio's batched calls, and the
+            default is one: measured on a 2-core machine, a batch of 256
+            Panda rollouts on 2 OpenMP threads fell from 171 000 to 22 000
+            robot-steps/s whenever the machine was busy, while one thread
+            held.
 
     Returns:
         N :class:`Rollout` objects, in member order.
@@ -221,6 +236,7 @@ def simulate_batch(
         n_threads=n_threads,
         record_every=record_every,
         max_memory=max_memory,
+        engine=engine,
         single=False,
     )
     failed = [i for i, ro in enumerate(rollouts) if not ro.success]
@@ -280,6 +296,7 @@ def _simulate(
     n_threads,
     record_every,
     max_memory,
+    engine,
     single,
 ):
     """Check the inputs, run the loop, return the N rollouts."""
@@ -310,14 +327,20 @@ def _simulate(
             f"t_final must be a positive integer multiple of dt; got "
             f"t_final={t_final!r}, dt={dt!r} (ratio {t_final / dt:.6g})"
         )
-    if (
+    if n_threads is not None and (
         isinstance(n_threads, bool)
         or not isinstance(n_threads, numbers.Integral)
         or n_threads < 1
     ):
         raise SettingError(
-            f"n_threads must be an integer >= 1; got n_threads={n_threads!r}"
+            f"n_threads must be an integer >= 1 or None; got "
+            f"n_threads={n_threads!r}"
         )
+    # The one place that decides which loop runs: the engine's, when it
+    # knows every part of the rollout, else NumPy's.
+    plan = choose_engine(plant, controllers, engine)
+    if n_threads is None:
+        n_threads = usable_cores() if plan is not None else 1
     n_threads = min(int(n_threads), n, usable_cores())
     record_every = _record_every(record_every)
     check_memory(
@@ -329,9 +352,15 @@ def _simulate(
     robot = plant_robot or controllers[0].robot
     distinct = _distinct(trajectories)
 
-    def reference(k0, k1):
-        """Sampled references of instants k0..k1-1, each (k1 - k0, N, ·)."""
+    def reference(k0, k1, compact=False):
+        """Sampled references of instants k0..k1-1, each (k1 - k0, N, ·).
+
+        With ``compact``, a reference every member shares is (k1 - k0, 1,
+        ·) instead (the engine reads it once for all).
+        """
         t = np.arange(k0, k1) * dt
+        if compact and len(distinct) == 1:
+            return tuple(x[:, None] for x in distinct[0].sample(t))
         refs = {id(tr): tr.sample(t) for tr in distinct}
         return tuple(
             np.stack([refs[id(tr)][j] for tr in trajectories], axis=1)
@@ -347,18 +376,31 @@ def _simulate(
     ):
         # Divergence is detected and reported by joint and time; NumPy's
         # overflow warnings on the way there would only repeat it.
-        result = run_loop(
-            plant,
-            batch_law(controllers),
-            reference,
-            Q0.copy(),
-            V0.copy(),
-            n_steps,
-            dt,
-            limit,
-            robot.velocity_names,
-            record_every,
-        )
+        if plan is None:
+            result = run_loop(
+                plant,
+                batch_law(controllers),
+                reference,
+                Q0.copy(),
+                V0.copy(),
+                n_steps,
+                dt,
+                limit,
+                robot.velocity_names,
+                record_every,
+            )
+        else:
+            result = plan.run(
+                reference,
+                Q0,
+                V0,
+                n_steps,
+                dt,
+                limit,
+                robot.velocity_names,
+                record_every,
+                n_threads,
+            )
     settings = {
         "dt": dt,
         "t_final": n_steps * dt,
@@ -372,6 +414,7 @@ def _simulate(
         ),
         "saturate": bool(saturate),
         "record_every": record_every,
+        "engine": "numpy" if plan is None else plan.name,
         "plant": repr(plant) if plant_robot is None else plant_robot.name,
         "plant_urdf": None
         if robot.urdf_path is None

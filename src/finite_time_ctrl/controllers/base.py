@@ -8,6 +8,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..engine import _plan
 from ..robot import Robot
 from . import registry
 
@@ -155,7 +156,10 @@ class Controller(metaclass=_FrozenAfterInit):
     def torque(self, q, v, q_d, v_d, a_d, state=None) -> np.ndarray:
         """Return the joint torque for one state, shape (nv,), [N m].
 
-        The N = 1 view of :meth:`torques`, with the inputs checked.
+        The N = 1 view of :meth:`torques`, with the inputs checked. For
+        the built-in laws it is one call of the compiled engine's twin of
+        the law (:mod:`finite_time_ctrl.engine`) when the inputs are
+        float64 vectors of the robot's sizes.
 
         Args:
             q: Measured configuration, shape (nq,).
@@ -170,6 +174,15 @@ class Controller(metaclass=_FrozenAfterInit):
             ShapeError: If an input does not have the robot's size.
         """
         r = self.robot
+        fast = self.__dict__.get("_engine")
+        if fast is None or fast[0] is not r._engine_dynamics:
+            fast = self._engine_torque()
+        if fast[1] is not None:
+            out = np.empty(r.nv)
+            # False: an input is not a float64 vector of the robot's size;
+            # the checked path below converts it or says what is wrong.
+            if fast[1](q, v, q_d, v_d, a_d, state, out):
+                return out
         if state is None:
             state = self.init_state(1)
         return self.torques(
@@ -180,6 +193,21 @@ class Controller(metaclass=_FrozenAfterInit):
             r._v(a_d, "a_d")[None],
             state,
         )[0]
+
+    def _engine_torque(self):
+        """Build (and keep) the engine's twin of this law for one state."""
+        found = _plan.single_state_law(self)
+        fast = (None, None) if found is None else found
+        if fast[0] is None:
+            fast = (self.robot._engine_dynamics, None)
+        object.__setattr__(self, "_engine", fast)
+        return fast
+
+    def __getstate__(self):
+        """Pickle the description, not the engine's handle on it."""
+        state = self.__dict__.copy()
+        state.pop("_engine", None)
+        return state
 
     def errors(self, q, v, q_d, v_d):
         """Return (e, de) of Eq. (5), each of shape (..., nv).
@@ -223,6 +251,7 @@ class Controller(metaclass=_FrozenAfterInit):
         if not cls.gain_names:
             return None
         stacked = copy.copy(first)
+        stacked.__dict__.pop("_engine", None)  # the first member's gains
         for name in cls.gain_names:
             values = [np.asarray(getattr(c, name)) for c in controllers]
             if all(np.array_equal(values[0], x) for x in values[1:]):

@@ -44,6 +44,8 @@ class CFPDPlus(Controller):
     finite_time = True
     gain_names = ("Kp", "Kd", "a1", "a2")
     cli_name = "cfpd"
+    #: Its C++ twin in the engine (src/engine/laws.cpp, Law::CFPD).
+    _engine_law = 3
     label = "CFPD+"
     default_gains = {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}
     gain_help = (

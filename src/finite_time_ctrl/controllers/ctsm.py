@@ -42,6 +42,8 @@ class CTSM(InverseDynamicsController):
     finite_time = True
     gain_names = ("beta", "gamma", "k1", "k2", "r")
     cli_name = "ctsm"
+    #: Its C++ twin in the engine (src/engine/laws.cpp, Law::CTSM).
+    _engine_law = 2
     default_gains = {
         "beta": 0.5,
         "gamma": 1.5,

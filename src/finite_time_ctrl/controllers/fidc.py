@@ -48,6 +48,8 @@ class FIDC(InverseDynamicsController):
     finite_time = True
     gain_names = ("Kp", "Kd", "a1", "a2")
     cli_name = "fidc"
+    #: Its C++ twin in the engine (src/engine/laws.cpp, Law::FIDC).
+    _engine_law = 0
     default_gains = {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}
     gain_help = "Kp=50 Kd=25 a1=0.5 (a2 = 2 a1/(1+a1)), acceleration units"
 

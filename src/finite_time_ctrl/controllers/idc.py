@@ -34,6 +34,8 @@ class IDC(InverseDynamicsController):
     finite_time = False
     gain_names = ("Kp", "Kd")
     cli_name = "idc"
+    #: Its C++ twin in the engine (src/engine/laws.cpp, Law::IDC).
+    _engine_law = 1
     default_gains = {"Kp": 50.0, "Kd": 25.0}
     gain_help = "Kp=50 Kd=25, acceleration units"
 

@@ -44,6 +44,8 @@ class PID(IDC):
 
     gain_names = ("Kp", "Ki", "Kd")
     cli_name = "pid"
+    #: Its C++ twin in the engine (src/engine/laws.cpp, Law::PID).
+    _engine_law = 4
     default_gains = {"Kp": 50.0, "Ki": 100.0, "Kd": 25.0}
     gain_help = "Kp=50 Ki=100 Kd=25 (Ki < Kp Kd), acceleration units"
 
