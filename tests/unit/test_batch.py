@@ -360,7 +360,7 @@ def test_sizes_and_settings_are_checked_like_simulate(paper_arm, fidc, arm6):
 def test_n_threads_must_be_a_positive_integer(paper_arm, fidc, bad):
     with pytest.raises(
         ValueError,
-        match=r"n_threads must be an integer >= " "1; got n_threads=",
+        match=r"n_threads must be an integer >= 1 or None; got n_threads=",
     ):
         ftc.simulate_batch(
             paper_arm,
