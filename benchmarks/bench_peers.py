@@ -5,6 +5,10 @@
   fixed, RK4 at 1 ms, contacts off. Each step computes FIDC's ``a_cmd`` in
   NumPy, the torque by ``mj_inverse`` (M a + bias + D v, the same
   computed-torque law) and holds it over ``mj_step``.
+* The same MuJoCo rollout with the loop in C (``peers/mujoco_loop.c``,
+  built at benchmark time against the wheel's libmujoco by
+  ``_mujoco_c.py``; needs a C compiler): what MuJoCo costs without
+  Python in the loop.
 * A closed-form model of the paper's arm, Eq. (15), FIDC and RK4 in plain
   Python floats: what a hand-written 2-DOF simulation costs.
 
@@ -107,6 +111,27 @@ class MujocoPanda:
             d.qfrc_applied[:] = d.qfrc_inverse
             mj.mj_step(m, d)
         return Q
+
+
+class MujocoPandaC:
+    """MuJoCo's C loop for the same rollout, called once per rollout."""
+
+    params = (["panda"],)
+    param_names = ("robot",)
+    per = N_STEPS
+
+    def setup(self, robot):
+        import _mujoco_c
+
+        reason = _mujoco_c.why_unavailable()
+        if reason is not None:
+            raise NotImplementedError(reason)  # asv: skip the case
+        diff = _mujoco_c.agreement()
+        assert diff <= _mujoco_c.TOLERANCE, diff
+        self.loop = _mujoco_c.CLoop()
+
+    def time_mujoco_c(self, robot):
+        self.loop.rollout()
 
 
 # ----------------------------------------------------------------------

@@ -106,6 +106,7 @@ def groups():
     machine load; a ratio is computed per repeat, and its median kept.
     """
     import _models
+    import _mujoco_c
     import bench_batch
     import bench_peers
 
@@ -154,6 +155,10 @@ def groups():
             cases.append(
                 ("bench_peers", "MujocoPanda", (robot,), "time_mujoco")
             )
+            if _mujoco_c.why_unavailable() is None:
+                cases.append(
+                    ("bench_peers", "MujocoPandaC", (robot,), "time_mujoco_c")
+                )
         if robot == "paper_2dof":
             cases.append(
                 ("bench_peers", "ClosedForm2Dof", (robot,), "time_closed_form")
@@ -183,7 +188,15 @@ def run(repeat: int, min_time: float, only=None) -> list[dict]:
     import bench_peers
 
     if not bench_peers.mujoco_available():
-        print("mujoco is not installed: its peer is skipped", file=sys.stderr)
+        print(
+            "mujoco is not installed: its peers are skipped", file=sys.stderr
+        )
+    else:
+        import _mujoco_c
+
+        reason = _mujoco_c.why_unavailable()
+        if reason is not None:
+            print(f"MuJoCo's C loop is skipped: {reason}", file=sys.stderr)
     records = []
     for label, cases in groups():
         if only and not any(o in label for o in only):
@@ -324,6 +337,7 @@ def ratios(records) -> dict:
     # Peers: timed in the rollout groups, as ratios to the same floor.
     for key, bench, robot in (
         ("mujoco_panda", "MujocoPanda.time_mujoco", "panda"),
+        ("mujoco_panda_c", "MujocoPandaC.time_mujoco_c", "panda"),
         (
             "closed_form_2dof_floats",
             "ClosedForm2Dof.time_closed_form",
@@ -340,6 +354,12 @@ def ratios(records) -> dict:
             "ours_step_us": out["rollout"][robot]["step_us"],
             "ours_over_peer": ours_x / peer_x,
         }
+    if "mujoco_panda_c" in out["peers"]:
+        import _mujoco_c
+
+        out["peers"]["mujoco_panda_c"]["final_state_vs_python_loop"] = (
+            _mujoco_c.agreement()
+        )
     return out
 
 
@@ -466,13 +486,31 @@ def markdown(env, r) -> str:
         "|---|---|---|---|",
     ]
     names = {
-        "mujoco_panda": "MuJoCo, Panda from URDF (meshes stripped)",
+        "mujoco_panda": "MuJoCo, loop in Python",
+        "mujoco_panda_c": "MuJoCo, loop in C",
         "closed_form_2dof_floats": "closed-form Eq. (15) in Python floats",
     }
     for key, row in r["peers"].items():
         lines.append(
             f"| {names[key]} | {row['step_us']:.1f} | "
             f"{row['ours_step_us']:.1f} | {row['ours_over_peer']:.2f} |"
+        )
+    if any(k.startswith("mujoco") for k in r["peers"]):
+        lines += [
+            "",
+            "MuJoCo: the Panda from its URDF (meshes stripped, fingers "
+            "fixed), torque by `mj_inverse` held over `mj_step`. The loop "
+            "in C is `benchmarks/peers/mujoco_loop.c`, built with `cc -O2` "
+            "against the wheel's libmujoco and called once per rollout; "
+            "it runs without the clock the Python bindings install in "
+            "`mjcb_time`, as a C program does.",
+        ]
+    c = r["peers"].get("mujoco_panda_c", {})
+    if "final_state_vs_python_loop" in c:
+        lines.append(
+            "Its final state differs from the Python loop's by "
+            f"{c['final_state_vs_python_loop']:.2g} (largest |difference| "
+            "of qpos, qvel after 5 s)."
         )
     return "\n".join(lines) + "\n"
 
