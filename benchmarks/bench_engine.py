@@ -33,8 +33,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
@@ -89,8 +87,13 @@ def single_cases(robot: str) -> dict:
 
     def run(which):
         return ftc.simulate(
-            case.robot, ctrl, case.trajectory, case.q0, t_final=T_FINAL,
-            dt=DT, engine=which,
+            case.robot,
+            ctrl,
+            case.trajectory,
+            case.q0,
+            t_final=T_FINAL,
+            dt=DT,
+            engine=which,
         )
 
     ro = run("cpp")
@@ -109,11 +112,17 @@ def single_cases(robot: str) -> dict:
         peer = bench_peers.MujocoPanda()
         peer.setup(robot)
         cases["mujoco_python"] = (lambda: peer.time_mujoco(robot), N_STEPS)
-        c_loop = getattr(bench_peers, "mujoco_c_loop", None)
-        if c_loop is not None:
-            timed = c_loop()
-            if timed is not None:
-                cases["mujoco_c"] = (timed, N_STEPS)
+        import _mujoco_c
+
+        if _mujoco_c.why_unavailable() is None:
+            c_peer = bench_peers.MujocoPandaC()
+            c_peer.setup(robot)  # checks it agrees with the Python loop
+            cases["mujoco_c"] = (lambda: c_peer.time_mujoco_c(robot), N_STEPS)
+        else:
+            print(
+                f"MuJoCo C loop: {_mujoco_c.why_unavailable()}",
+                file=sys.stderr,
+            )
     return cases
 
 
@@ -125,8 +134,14 @@ def batch_cases() -> dict:
 
     def run(n_threads, which="cpp"):
         return lambda: ftc.simulate_batch(
-            case.robot, ctrl, case.trajectory, q0, t_final=bench_batch.T_FINAL,
-            dt=bench_batch.DT, n_threads=n_threads, engine=which,
+            case.robot,
+            ctrl,
+            case.trajectory,
+            q0,
+            t_final=bench_batch.T_FINAL,
+            dt=bench_batch.DT,
+            n_threads=n_threads,
+            engine=which,
         )
 
     per = N_BATCH * n_steps
@@ -262,8 +277,10 @@ def markdown(env, r) -> str:
                     f"| {label} | {k} | {v['robot_steps_per_s']:,.0f} |"
                 )
     idle = r["batch"]["idle"]
-    best = max(idle["threads=2"]["robot_steps_per_s"],
-               idle["default"]["robot_steps_per_s"])
+    best = max(
+        idle["threads=2"]["robot_steps_per_s"],
+        idle["default"]["robot_steps_per_s"],
+    )
     eff = idle["threads=2 / (2 x threads=1)"]
     lines += [
         "",

@@ -16,11 +16,11 @@ import numpy as np
 
 from ._checks import positive_number
 from ._loop import run_loop
-from .engine._plan import choose as choose_engine
 from ._members import batch_law
 from ._memory import check_memory
 from ._threads import using_threads
 from .controllers.base import Controller
+from .engine._plan import choose as choose_engine
 from .exceptions import SettingError, ShapeError, SimulationError
 from .limits import check_reference
 from .plants import PinocchioPlant, Plant
@@ -359,9 +359,9 @@ def _simulate(
         ·) instead (the engine reads it once for all).
         """
         t = np.arange(k0, k1) * dt
+        refs = {id(tr): _sampled(tr, t, nq, nv) for tr in distinct}
         if compact and len(distinct) == 1:
-            return tuple(x[:, None] for x in distinct[0].sample(t))
-        refs = {id(tr): tr.sample(t) for tr in distinct}
+            return tuple(x[:, None] for x in refs[id(distinct[0])])
         return tuple(
             np.stack([refs[id(tr)][j] for tr in trajectories], axis=1)
             for j in range(3)
@@ -477,6 +477,19 @@ def _rollout(result, i, robot, dt, settings, single):
             f"not finite ({rollout.tau[j].tolist()}); {DIVERGENCE_REMEDY}"
         )
     return rollout
+
+
+def _sampled(trajectory, t, nq, nv):
+    """Sample a trajectory, checking the shapes of what it returns."""
+    out = trajectory.sample(t)
+    for name, x, size in zip(("q", "v", "a"), out, (nq, nv, nv)):
+        if np.shape(x) != (t.size, size):
+            raise ShapeError(
+                f"{trajectory!r}.sample(t) returned {name} of shape "
+                f"{np.shape(x)} for {t.size} times; expected "
+                f"({t.size}, {size})"
+            )
+    return out
 
 
 def _distinct(items):

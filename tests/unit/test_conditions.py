@@ -110,7 +110,12 @@ def test_delay_applies_the_torque_computed_d_periods_earlier(paper_arm):
     for k in range(len(r)):
         j = max(k - d, 0)
         ref = traj(r.t[j])
-        expected = inner.torque(r.q[j], r.v[j], ref.q, ref.v, ref.a)
+        # The wrapper delays what the law's batch method computed (the
+        # one-state torque() runs on the engine: equal to 1e-12, not bit
+        # for bit).
+        expected = inner.torques(
+            r.q[j][None], r.v[j][None], ref.q[None], ref.v[None], ref.a[None]
+        )[0]
         np.testing.assert_array_equal(r.tau[k], expected)
 
 

@@ -148,6 +148,8 @@ def test_a_mass_matrix_that_stops_being_positive_definite_is_named(
         t_final=0.05,
         dt=1e-3,
         throw=False,
+        engine="numpy",  # the patched crba is the NumPy path's (the
+        # engine's is tested in tests/unit/engine/test_agreement.py)
     )
     assert ro.status == -1 and len(ro) == 6
     assert (

@@ -240,8 +240,8 @@ class _NaNAtTheEnd(Trajectory):
     t_end = 1.0
 
     def _evaluate(self, t):
-        a = np.where(np.isclose(t, 0.003)[:, None], np.nan, 0.0)
-        return np.zeros((t.size, 2)), np.zeros((t.size, 2)), a + 0 * t[:, None]
+        a = np.where(np.isclose(t, 0.003)[:, None], np.nan, np.zeros((1, 2)))
+        return np.zeros((t.size, 2)), np.zeros((t.size, 2)), a
 
 
 def test_a_non_finite_last_torque_is_not_a_success(paper_arm):

@@ -221,3 +221,24 @@ def test_simulate_matches_the_textbook_loop(case, index, substeps):
     np.testing.assert_allclose(ro.v, V, rtol=0, atol=1e-12)
     scale = np.max(np.abs(TAU))
     np.testing.assert_allclose(ro.tau, TAU, rtol=0, atol=1e-12 * scale)
+
+
+def test_a_trajectory_sampled_with_wrong_shapes_is_named():
+    """Not broadcast in silence: the sample must be (times, nv)."""
+    import finite_time_ctrl as ftc
+    from finite_time_ctrl.trajectories import Trajectory
+
+    class Flat(Trajectory):
+        nq = nv = 2
+
+        def _evaluate(self, t):
+            return (
+                np.zeros((t.size, 2)),
+                np.zeros((t.size, 2)),
+                np.zeros((t.size, 1)),
+            )
+
+    arm = ftc.load_robot("paper_2dof")
+    ctrl = ftc.IDC(arm, Kp=50.0, Kd=25.0)
+    with pytest.raises(ftc.ShapeError, match=r"returned a of shape \(4, 1\)"):
+        ftc.simulate(arm, ctrl, Flat(), [0.0, 0.0], t_final=0.003, dt=1e-3)

@@ -96,8 +96,9 @@ def start(robot):
     return robot.integrate(robot.neutral(), dv)
 
 
-@pytest.mark.parametrize("kind", ["plain", "mimic", "mimic_nv8",
-                                  "continuous", "locked", "damped"])
+@pytest.mark.parametrize(
+    "kind", ["plain", "mimic", "mimic_nv8", "continuous", "locked", "damped"]
+)
 @pytest.mark.parametrize("name", LAWS)
 def test_every_law_on_every_robot_kind(robots, kind, name):
     robot = robots[kind]
@@ -123,9 +124,11 @@ def test_every_trajectory_kind(robots):
     trajectories = [
         Sinusoid(robot, amplitude=0.3, frequency=2.0, phase=0.5),
         Quintic(robot, robot.neutral(), robot.neutral() + 0.4, duration=0.3),
-        Spline(robot, [0.0, 0.2, 0.5], [robot.neutral(),
-                                       robot.neutral() + 0.3,
-                                       robot.neutral() - 0.1]),
+        Spline(
+            robot,
+            [0.0, 0.2, 0.5],
+            [robot.neutral(), robot.neutral() + 0.3, robot.neutral() - 0.1],
+        ),
         SampledTrajectory(robot, t, samples),
     ]
     ctrl = law("fidc", robot, q0)
@@ -139,8 +142,13 @@ def test_saturation(robots):
     q0 = robot.neutral() + 1.0  # far from the reference: the law saturates
     ctrl = law("fidc", robot, q0)
     x, y = both(
-        robot, ctrl, Sinusoid(robot, amplitude=0.3, frequency=2.0), q0,
-        t_final=0.3, dt=1e-3, saturate=True,
+        robot,
+        ctrl,
+        Sinusoid(robot, amplitude=0.3, frequency=2.0),
+        q0,
+        t_final=0.3,
+        dt=1e-3,
+        saturate=True,
     )
     assert y.saturated.any() and not y.saturated.all()
     assert_same(x, y)
@@ -152,23 +160,32 @@ def test_divergence_is_the_same_failure(robots, record_every):
     # Kp dt^2 = 1e2: the sampled loop is unstable and leaves STATE_BOUND.
     ctrl = ftc.IDC(robot, Kp=1e6, Kd=2e3)
     x, y = both(
-        robot, ctrl, PaperTrajectory(), Q0, t_final=1.0, dt=1e-2,
-        throw=False, record_every=record_every,
+        robot,
+        ctrl,
+        PaperTrajectory(),
+        Q0,
+        t_final=1.0,
+        dt=1e-2,
+        throw=False,
+        record_every=record_every,
     )
     assert y.status == -1 and "diverged" in y.message
     assert_same(x, y)
 
 
 def test_a_mass_matrix_that_is_not_positive_definite(robots):
-    robot = ftc.Robot(
-        robots["mimic"].model.copy(), name="negative_inertia"
-    )
+    robot = ftc.Robot(robots["mimic"].model.copy(), name="negative_inertia")
     inertia = robot.model.inertias[2]
     inertia.mass = -abs(inertia.mass)  # M(q) is indefinite
     robot.model.inertias[2] = inertia
     ctrl = ftc.FIDC(robot, Kp=50, Kd=25, a1=0.5)
     x, y = both(
-        robot, ctrl, PaperTrajectory(), Q0, t_final=0.05, dt=1e-3,
+        robot,
+        ctrl,
+        PaperTrajectory(),
+        Q0,
+        t_final=0.05,
+        dt=1e-3,
         throw=False,
     )
     assert "mass matrix stopped being positive definite" in y.message
@@ -193,14 +210,24 @@ def test_a_batch_of_mixed_laws_gains_and_references(robots):
     ] * 3
     kw = dict(t_final=0.3, dt=1e-3, saturate=True)
     cpp = ftc.simulate_batch(
-        robot, controllers, trajectories, q0, engine="cpp", n_threads=2,
+        robot,
+        controllers,
+        trajectories,
+        q0,
+        engine="cpp",
+        n_threads=2,
         **kw,
     )
     numpy = ftc.simulate_batch(
         robot, controllers, trajectories, q0, engine="numpy", **kw
     )
     one_thread = ftc.simulate_batch(
-        robot, controllers, trajectories, q0, engine="cpp", n_threads=1,
+        robot,
+        controllers,
+        trajectories,
+        q0,
+        engine="cpp",
+        n_threads=1,
         **kw,
     )
     for i in range(n):
@@ -245,10 +272,21 @@ def test_model_mismatch_and_a_long_rollout_in_chunks(robots):
 def test_a_changed_gain_is_seen(robots):
     """The tolerance is tight enough to see a gain changed by 1e-6."""
     robot = robots["mimic"]
-    x, _ = both(robot, ftc.FIDC(robot, Kp=50, Kd=25, a1=0.5),
-                PaperTrajectory(), Q0, t_final=0.3, dt=1e-3)
-    z = ftc.simulate(robot, ftc.FIDC(robot, Kp=50 * (1 + 1e-6), Kd=25,
-                                     a1=0.5),
-                     PaperTrajectory(), Q0, t_final=0.3, dt=1e-3,
-                     engine="numpy")
+    x, _ = both(
+        robot,
+        ftc.FIDC(robot, Kp=50, Kd=25, a1=0.5),
+        PaperTrajectory(),
+        Q0,
+        t_final=0.3,
+        dt=1e-3,
+    )
+    z = ftc.simulate(
+        robot,
+        ftc.FIDC(robot, Kp=50 * (1 + 1e-6), Kd=25, a1=0.5),
+        PaperTrajectory(),
+        Q0,
+        t_final=0.3,
+        dt=1e-3,
+        engine="numpy",
+    )
     assert not close(x.tau, z.tau)

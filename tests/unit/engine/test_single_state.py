@@ -41,16 +41,21 @@ def test_the_engine_torque_is_the_numpy_law(robot_name, name):
         reference = ctrl.torques(*(a[None] for a in x), z)[0]
         got = ctrl.torque(*x, state=z)
         # Same operations in the same order (see test_agreement.py).
-        np.testing.assert_allclose(got, reference, rtol=0, atol=1e-12 * max(
-            1.0, np.abs(reference).max()))
+        np.testing.assert_allclose(
+            got,
+            reference,
+            rtol=0,
+            atol=1e-12 * max(1.0, np.abs(reference).max()),
+        )
 
 
 def test_inputs_the_engine_does_not_take_go_the_checked_path():
     robot = ftc.load_robot("ur5")
     ctrl = controller("fidc", robot)
     q, v, q_d, v_d, a_d = state(robot, 0)
-    expected = ctrl.torques(q[None], v[None], q_d[None], v_d[None],
-                            a_d[None])[0]
+    expected = ctrl.torques(q[None], v[None], q_d[None], v_d[None], a_d[None])[
+        0
+    ]
     # Lists, float32 and non-contiguous views are converted, not refused.
     np.testing.assert_allclose(
         ctrl.torque(q.tolist(), v, q_d, v_d, a_d), expected, rtol=1e-14
@@ -106,3 +111,23 @@ def test_controllers_with_an_engine_twin_still_pickle_and_stack():
     np.testing.assert_array_equal(stacked.Kp[:, 0], [50.0, 80.0])
     # The stacked law is not a's one-state twin with a's gains.
     assert "_engine" not in stacked.__dict__
+
+
+def test_one_state_is_one_engine_call(monkeypatch):
+    """No Pinocchio call from Python: the law ran in the engine."""
+    import pinocchio as pin
+
+    robot = ftc.load_robot("ur5")
+    ctrl = controller("fidc", robot)
+    x = state(robot, 4)
+    ctrl.torque(*x)
+    calls = []
+    for name in ("rnea", "aba", "crba", "computeCoriolisMatrix"):
+        original = getattr(pin, name)
+        monkeypatch.setattr(
+            pin, name, lambda *a, _f=original: calls.append(1) or _f(*a)
+        )
+    ctrl.torque(*x)
+    assert calls == []
+    ctrl.torques(*(a[None] for a in x))  # the NumPy law: one rnea
+    assert calls == [1]
