@@ -40,6 +40,7 @@ import _models  # noqa: E402
 import bench_batch  # noqa: E402
 import bench_peers  # noqa: E402
 import bench_rollout  # noqa: E402
+from run import _cpu  # noqa: E402
 
 import finite_time_ctrl as ftc  # noqa: E402
 from finite_time_ctrl import engine  # noqa: E402
@@ -338,13 +339,6 @@ def main(argv=None):
     (args.out / f"{stem}.md").write_text(markdown(env, r))
     print(f"wrote {args.out / stem}.md", file=sys.stderr)
     return 0
-
-
-def _cpu():
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 if __name__ == "__main__":

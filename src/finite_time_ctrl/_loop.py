@@ -54,6 +54,19 @@ def record_steps(n_steps: int, record_every: int) -> np.ndarray:
     return steps
 
 
+def allocate_record(rows, n, nq, nv, saturate):
+    """Return the record arrays Q, V, TAU, REF (3 arrays) and SAT or None.
+
+    Time-major: row r, member i; see :class:`LoopResult`.
+    """
+    Q = np.empty((rows, n, nq))
+    V = np.empty((rows, n, nv))
+    TAU = np.empty((rows, n, nv))
+    REF = tuple(np.empty((rows, n, size)) for size in (nq, nv, nv))
+    SAT = np.zeros(TAU.shape, dtype=bool) if saturate else None
+    return Q, V, TAU, REF, SAT
+
+
 def run_loop(
     plant, law, reference, q0, v0, n_steps, dt, limit, names, record_every=1
 ):
@@ -79,11 +92,7 @@ def run_loop(
     nv = v0.shape[1]
     steps = record_steps(n_steps, record_every)
     rows = len(steps)
-    Q = np.empty((rows, n, nq))
-    V = np.empty((rows, n, nv))
-    TAU = np.empty((rows, n, nv))
-    REF = tuple(np.empty((rows, n, size)) for size in (nq, nv, nv))
-    SAT = None if limit is None else np.zeros(TAU.shape, dtype=bool)
+    Q, V, TAU, REF, SAT = allocate_record(rows, n, nq, nv, limit is not None)
     lower = None if limit is None else -limit
     n_done = np.full(n, rows)
     last_step = np.full(n, n_steps)

@@ -15,6 +15,7 @@ from .._loop import (
     CHUNK,
     STATE_BOUND,
     LoopResult,
+    allocate_record,
     divergence_message,
     record_steps,
 )
@@ -61,11 +62,9 @@ class Plan:
         nv = v0.shape[1]
         steps = record_steps(n_steps, record_every)
         rows = len(steps)
-        Q = np.empty((rows, n, nq))
-        V = np.empty((rows, n, nv))
-        TAU = np.empty((rows, n, nv))
-        REF = tuple(np.empty((rows, n, size)) for size in (nq, nv, nv))
-        SAT = None if limit is None else np.zeros(TAU.shape, dtype=bool)
+        Q, V, TAU, REF, SAT = allocate_record(
+            rows, n, nq, nv, limit is not None
+        )
         q = np.array(q0, dtype=float, order="C")
         v = np.array(v0, dtype=float, order="C")
         z = np.zeros((n, nv))

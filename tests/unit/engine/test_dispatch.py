@@ -102,3 +102,19 @@ def test_the_paper_runs_on_the_engine():
     """CI runs this: the engine was built and is the one that ran."""
     rollouts = ftc.paper.paper_rollouts(t_final=0.1)
     assert {r.engine for r in rollouts.values()} == {"cpp"}
+
+
+def test_a_wheel_built_without_the_engine_says_why(monkeypatch):
+    import sys
+    import types
+
+    info = types.SimpleNamespace(
+        BUILT=False,
+        REASON="it was not built: no C++ compiler was found",
+        PINOCCHIO_VERSION="4.1.0",
+    )
+    monkeypatch.setitem(
+        sys.modules, "finite_time_ctrl.engine._build_info", info
+    )
+    core, reason = engine._load()
+    assert core is None and reason == info.REASON
