@@ -63,8 +63,12 @@ def chunks(study, members, chunk_size: int | None, workers: int):
     return out
 
 
-def run_chunk(study, members: list[dict]):
+def run_chunk(study, members: list[dict], n_threads: int = 1):
     """Run one chunk; return its rows of the table, as columns.
+
+    ``n_threads`` is the engine's threads for the chunk's batch: the
+    usable cores over the executor's parallel slots, so that workers do
+    not oversubscribe the cores.
 
     A member that cannot be built (an invalid gain drawn by a factor) or
     whose rollout fails is a row with ``success=False``, status -1, its
@@ -116,6 +120,7 @@ def run_chunk(study, members: list[dict]):
             dt=study.dt,
             throw=False,
             saturate=study.saturate,
+            n_threads=n_threads,
         )
         for (m, *_), ro in zip(built, rollouts):
             results[m["member"]] = ro

@@ -11,6 +11,7 @@ from ..exceptions import (
     SettingError,
 )
 from ..registry import find_robot
+from ..simulate import usable_cores
 from ._chunk import chunks, failed_rows, joint_labels, run_chunk
 from ._store import PartStore
 from .executors import resolve
@@ -94,8 +95,9 @@ def run_study(
     bar = _progress(progress, len(members), len(members) - len(todo))
     try:
         work = chunks(study, todo, chunk_size, executor.workers)
+        threads = max(1, usable_cores() // executor.workers)
         results = executor.map_unordered(
-            run_chunk, [(study, rows) for rows in work]
+            run_chunk, [(study, rows, threads) for rows in work]
         )
         try:
             for i, result in results:
