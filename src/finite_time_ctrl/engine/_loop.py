@@ -1,10 +1,11 @@
 """A rollout on the engine, with the NumPy loop's result.
 
 The engine runs :func:`finite_time_ctrl._loop.run_loop`'s loop in C++,
-one chunk of :data:`~finite_time_ctrl._loop.CHUNK` control periods per
-call: Python samples the reference for the chunk, the engine runs every
-member through it (in parallel threads without the GIL) and writes the
-record. It returns the same :class:`~finite_time_ctrl._loop.LoopResult`.
+one chunk of control periods per call (at most
+:data:`~finite_time_ctrl._loop.CHUNK`, and :data:`ROBOT_STEPS_PER_CALL`
+over the members): Python samples the reference for the chunk, the engine
+runs every member through it (in parallel threads without the GIL) and
+writes the record. It returns the same :class:`~finite_time_ctrl._loop.LoopResult`.
 """
 
 from __future__ import annotations
@@ -23,6 +24,10 @@ from . import core
 from ._plan import dynamics, engine_law, gains
 
 _NOT_PD = "the plant's mass matrix stopped being positive definite"
+#: Robot-steps per call of the engine (about a second of one core on a
+#: 7-DOF arm): Python regains control between calls, so Ctrl-C and
+#: SIGTERM stop a long batch within about a second.
+ROBOT_STEPS_PER_CALL = 100_000
 
 
 class Plan:
@@ -77,8 +82,9 @@ class Plan:
         substeps = self.plant.substeps(dt)
         limit = None if limit is None else np.ascontiguousarray(limit, float)
         run_chunk = core().run_chunk
-        for k0 in range(0, n_steps + 1, CHUNK):
-            k1 = min(k0 + CHUNK, n_steps + 1)
+        chunk = max(16, min(CHUNK, ROBOT_STEPS_PER_CALL // n))
+        for k0 in range(0, n_steps + 1, chunk):
+            k1 = min(k0 + chunk, n_steps + 1)
             ref_q, ref_v, ref_a = (
                 np.ascontiguousarray(r) for r in reference(k0, k1, True)
             )

@@ -290,3 +290,25 @@ def test_a_changed_gain_is_seen(robots):
         engine="numpy",
     )
     assert not close(x.tau, z.tau)
+
+
+def test_chunk_boundaries_do_not_show(robots, monkeypatch):
+    """A batch cut into many short engine calls gives the same record."""
+    from finite_time_ctrl.engine import _loop
+
+    monkeypatch.setattr(_loop, "ROBOT_STEPS_PER_CALL", 50)  # 16 periods
+    robot = robots["mimic"]
+    controllers = [
+        ftc.IDC(robot, Kp=50.0, Kd=25.0),
+        ftc.IDC(robot, Kp=1e6, Kd=2e3),
+    ] * 2
+    q0 = np.tile(Q0, (4, 1))
+    kw = dict(t_final=0.5, dt=1e-2, throw=False, record_every=7)
+    cpp = ftc.simulate_batch(
+        robot, controllers, PaperTrajectory(), q0, engine="cpp", **kw
+    )
+    numpy = ftc.simulate_batch(
+        robot, controllers, PaperTrajectory(), q0, engine="numpy", **kw
+    )
+    for x, y in zip(cpp, numpy):
+        assert_same(x, y)
