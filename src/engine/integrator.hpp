@@ -1,22 +1,68 @@
-// The classical RK4 of finite_time_ctrl.integrators.RK4, held torque.
+// The fixed-step integrators of finite_time_ctrl.integrators, held torque:
+// each step is the twin of its Python class's step().
 #pragma once
 
 #include "dynamics.hpp"
 
 namespace ftc {
 
-struct RK4 {
+// The order is finite_time_ctrl.engine._plan.INTEGRATORS.
+enum class Method : int { RK4 = 0, Midpoint = 1, SemiImplicitEuler = 2 };
+
+struct Integrator {
+  Method method;
   Vec a1, a2, a3, a4, v2, v3, v4, qs, dv, t;
 
-  RK4(int nq, int nv)
-      : a1(nv), a2(nv), a3(nv), a4(nv), v2(nv), v3(nv), v4(nv), qs(nq),
-        dv(nv), t(nv) {}
+  Integrator(Method method_, int nq, int nv)
+      : method(method_), a1(nv), a2(nv), a3(nv), a4(nv), v2(nv), v3(nv),
+        v4(nv), qs(nq), dv(nv), t(nv) {}
 
-  // One step h [s] of q̇ = v, v̇ = a(q, v, tau), in place; the stages as in
-  // RK4.step (each stage's configuration moves from the start of the
-  // step). Returns false if a forward dynamics found a mass matrix that
-  // is not positive definite.
+  // One step h [s] in place; false if a forward dynamics found a mass
+  // matrix that is not positive definite.
   bool step(const Dynamics &dyn, Data &data, Vec &q, Vec &v, const Vec &tau,
+            double h) {
+    switch (method) {
+      case Method::Midpoint:
+        return midpoint(dyn, data, q, v, tau, h);
+      case Method::SemiImplicitEuler:
+        return euler(dyn, data, q, v, tau, h);
+      case Method::RK4:
+        break;
+    }
+    return rk4(dyn, data, q, v, tau, h);
+  }
+
+  // Midpoint.step: v_mid = v + h/2 a(q, v), then the full step from the
+  // midpoint's acceleration.
+  bool midpoint(const Dynamics &dyn, Data &data, Vec &q, Vec &v,
+                const Vec &tau, double h) {
+    const double hh = 0.5 * h;
+    bool ok = dyn.forward(data, q, v, tau, t, a1);
+    v2 = v + hh * a1;
+    dv = hh * v;
+    dyn.move(q, dv, qs);
+    ok &= dyn.forward(data, qs, v2, tau, t, a2);
+    dv = h * v2;
+    dyn.move(q, dv, qs);
+    q = qs;
+    v = v + h * a2;
+    return ok;
+  }
+
+  // SemiImplicitEuler.step: the velocity first, then the position.
+  bool euler(const Dynamics &dyn, Data &data, Vec &q, Vec &v, const Vec &tau,
+             double h) {
+    const bool ok = dyn.forward(data, q, v, tau, t, a1);
+    v = v + h * a1;
+    dv = h * v;
+    dyn.move(q, dv, qs);
+    q = qs;
+    return ok;
+  }
+
+  // RK4.step: the classical tableau, each stage's configuration moved
+  // from the start of the step.
+  bool rk4(const Dynamics &dyn, Data &data, Vec &q, Vec &v, const Vec &tau,
             double h) {
     const double hh = 0.5 * h;
     bool ok = dyn.forward(data, q, v, tau, t, a1);

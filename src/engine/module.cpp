@@ -180,7 +180,7 @@ void run_chunk(PyDynamics &law_dyn, PyDynamics &plant_dyn,
                nb::ndarray<const int32_t, nb::ndim<1>, nb::c_contig> law,
                CArray3 gains, Array2 q, Array2 v, Array2 z, CArray3 ref_q,
                CArray3 ref_v, CArray3 ref_a, int64_t k0, int64_t k1,
-               int64_t n_steps, double dt, int substeps,
+               int64_t n_steps, double dt, int substeps, int method,
                std::optional<Array1> limit, double state_bound,
                int64_t record_every, Array3 Q, Array3 V, Array3 TAU,
                Array3 RQ, Array3 RV, Array3 RA,
@@ -199,7 +199,8 @@ void run_chunk(PyDynamics &law_dyn, PyDynamics &plant_dyn,
       static_cast<size_t>(law_dyn.dyn.nq()) != nq ||
       ref_q.shape(0) != static_cast<size_t>(k1 - k0) ||
       ref_q.shape(2) != nq || ref_v.shape(2) != nv || ref_a.shape(2) != nv ||
-      (limit && limit->shape(0) != nv) || substeps < 1 || record_every < 1)
+      (limit && limit->shape(0) != nv) || substeps < 1 || record_every < 1 ||
+      method < 0 || method > 2)
     throw std::invalid_argument("run_chunk: inconsistent array shapes");
   ftc::Rollout r{};
   r.law_dyn = &law_dyn.dyn;
@@ -218,6 +219,7 @@ void run_chunk(PyDynamics &law_dyn, PyDynamics &plant_dyn,
   r.n_steps = n_steps;
   r.dt = dt;
   r.substeps = substeps;
+  r.method = method;
   r.limit = limit ? limit->data() : nullptr;
   r.state_bound = state_bound;
   r.record_every = record_every;

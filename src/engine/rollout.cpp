@@ -34,7 +34,7 @@ struct Member {
   Gains gains;
   Data law_data, plant_data;
   Work work;
-  RK4 rk4;
+  Integrator integrator;
   Vec q, v, z, tau, q_next, v_next, q_d, v_d, a_d;
 
   Member(const Rollout &r_, int64_t i_)
@@ -48,7 +48,7 @@ struct Member {
         law_data(*r_.law_dyn->model),
         plant_data(*r_.plant_dyn->model),
         work(nq, nv),
-        rk4(nq, nv),
+        integrator(static_cast<Method>(r_.method), nq, nv),
         q(MapVec(r_.q + i_ * nq, nq)),
         v(MapVec(r_.v + i_ * nv, nv)),
         z(MapVec(r_.z + i_ * nv, nv)),
@@ -108,7 +108,8 @@ struct Member {
       q_next = q;
       v_next = v;
       for (int s = 0; s < r.substeps; ++s)
-        definite &= rk4.step(*r.plant_dyn, plant_data, q_next, v_next, tau, h);
+        definite &=
+            integrator.step(*r.plant_dyn, plant_data, q_next, v_next, tau, h);
       if (!(within(v_next, r.state_bound) && within(q_next, r.state_bound))) {
         const bool inputs_finite = finite(q) && finite(v) && finite(tau);
         r.fail_code[i] = (!definite && inputs_finite) ? 2 : 1;

@@ -2,8 +2,9 @@
 //
 // At each control instant t_k the law reads the member's state and
 // reference; its torque, clipped to the effort limits if asked, is held
-// over [t_k, t_k+1) while the plant takes `substeps` RK4 steps
-// (finite_time_ctrl.integrators.RK4). A member whose state leaves
+// over [t_k, t_k+1) while the plant takes `substeps` steps of its
+// integrator (finite_time_ctrl.integrators: RK4, Midpoint or
+// SemiImplicitEuler). A member whose state leaves
 // STATE_BOUND (or stops being finite) stops there. Every member runs on
 // its own: a batch is split across threads, each with its own
 // pinocchio::Data.
@@ -38,6 +39,7 @@ struct Rollout {
   int64_t k0, k1, n_steps;
   double dt;
   int substeps;
+  int method;  // Method of integrator.hpp
   const double *limit;  // (nv,) or nullptr: no saturation
   double state_bound;
   // The record: rows of instants 0, K, 2K, ... and n_steps.

@@ -88,7 +88,8 @@ def simulate(
             Checked before anything is allocated.
         engine: ``"auto"`` runs the compiled engine
             (:mod:`finite_time_ctrl.engine`) when it knows every part of
-            the rollout (a built-in law on a PinocchioPlant with RK4), and
+            the rollout (a built-in law on a PinocchioPlant with a built-in
+            integrator), and
             NumPy otherwise; ``"numpy"`` forces the NumPy path (so does
             the environment variable ``FTC_ENGINE=numpy``); ``"cpp"``
             requires the engine. ``Rollout.engine`` says which ran; both

@@ -3,8 +3,9 @@
 ``pip install .`` compiles ``finite_time_ctrl.engine._core`` (C++, against
 the C++ library of the exact ``pin`` wheel installed). It runs a whole
 rollout of the built-in laws (FIDC, IDC, CTSM, CFPD+, PID) on a
-:class:`~finite_time_ctrl.plants.PinocchioPlant` with RK4, with no Python
-call per step, and a batch in parallel threads that release the GIL. The
+:class:`~finite_time_ctrl.plants.PinocchioPlant` with a built-in
+integrator (RK4, midpoint, semi-implicit Euler), with no Python call per
+step, and a batch in parallel threads that release the GIL. The
 NumPy laws and loop stay the readable reference: the engine is their twin,
 held to them to 1e-12 by ``tests/unit/engine``.
 

@@ -5,7 +5,8 @@ one chunk of control periods per call (at most
 :data:`~finite_time_ctrl._loop.CHUNK`, and :data:`ROBOT_STEPS_PER_CALL`
 over the members): Python samples the reference for the chunk, the engine
 runs every member through it (in parallel threads without the GIL) and
-writes the record. It returns the same :class:`~finite_time_ctrl._loop.LoopResult`.
+writes the record. It returns the same
+:class:`~finite_time_ctrl._loop.LoopResult`.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from .._loop import (
     record_steps,
 )
 from . import core
-from ._plan import dynamics, engine_law, gains
+from ._plan import INTEGRATORS, dynamics, engine_law, gains
 
 _NOT_PD = "the plant's mass matrix stopped being positive definite"
 #: Robot-steps per call of the engine (about a second of one core on a
@@ -39,6 +40,7 @@ class Plan:
     def __init__(self, plant, controllers):
         """Translate the plant and controllers for the engine."""
         self.plant = plant
+        self.method = INTEGRATORS.index(type(plant.integrator))
         self.law_dynamics = dynamics(controllers[0].robot)
         self.plant_dynamics = dynamics(plant.robot)
         rows = {}
@@ -104,6 +106,7 @@ class Plan:
                 n_steps,
                 dt,
                 substeps,
+                self.method,
                 limit,
                 STATE_BOUND,
                 record_every,

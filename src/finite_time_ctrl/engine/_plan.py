@@ -1,7 +1,8 @@
 """What the engine can run, decided in one place.
 
 A rollout runs on the engine when its plant is a
-:class:`~finite_time_ctrl.plants.PinocchioPlant` with RK4 and explicit
+:class:`~finite_time_ctrl.plants.PinocchioPlant` with one of the built-in
+integrators (RK4, midpoint, semi-implicit Euler) and explicit
 dissipation, and every member's controller is of a built-in class with a
 C++ twin (the class itself declares ``_engine_law``, so a subclass that
 may override the law does not inherit it), on one nominal robot.
@@ -14,12 +15,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import SettingError
-from ..integrators import RK4
+from ..integrators import RK4, Midpoint, SemiImplicitEuler
 from ..plants.pinocchio_plant import PinocchioPlant
 from . import core, mode
 
 #: Most gains a law with an engine twin has (CTSM's five).
 MAX_GAINS = 5
+#: The integrators with a C++ twin (src/engine/integrator.hpp), by index.
+INTEGRATORS = (RK4, Midpoint, SemiImplicitEuler)
 
 
 def engine_law(controller) -> int | None:
@@ -74,10 +77,10 @@ def why_not(plant, controllers) -> str | None:
     """Return why the engine cannot run this rollout, or None if it can."""
     if type(plant) is not PinocchioPlant:
         return f"the plant is a {type(plant).__name__}, not a PinocchioPlant"
-    if type(plant.integrator) is not RK4:
+    if type(plant.integrator) not in INTEGRATORS:
         return (
-            f"the plant integrates with {plant.integrator.name!r}; the "
-            f"engine has RK4"
+            f"the plant integrates with {plant.integrator!r}; the engine "
+            f"has {', '.join(cls.name for cls in INTEGRATORS)}"
         )
     if getattr(plant, "dissipation", "explicit") != "explicit":
         robot = plant.robot

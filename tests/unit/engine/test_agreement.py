@@ -115,6 +115,29 @@ def test_every_law_on_every_robot_kind(robots, kind, name):
     assert_same(x, y)
 
 
+@pytest.mark.parametrize("method", ["midpoint", "euler"])
+@pytest.mark.parametrize("kind", ["mimic", "continuous", "damped"])
+def test_every_integrator(robots, kind, method):
+    robot = robots[kind]
+    q0 = start(robot)
+    trajectory = (
+        PaperTrajectory()
+        if robot.name == "paper_2dof"
+        else Sinusoid(robot, amplitude=0.3, frequency=2.0)
+    )
+    x, y = both(
+        robot,
+        law("fidc", robot, q0),
+        trajectory,
+        q0,
+        t_final=0.3,
+        dt=1e-3,
+        integrator=method,
+        substeps=2,
+    )
+    assert_same(x, y)
+
+
 def test_every_trajectory_kind(robots):
     robot = robots["plain"]
     q0 = start(robot)

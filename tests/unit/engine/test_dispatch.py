@@ -37,6 +37,8 @@ def test_built_in_parts_run_on_the_engine(arm):
     ctrl = ftc.FIDC(arm, Kp=50, Kd=25, a1=0.5)
     assert run(arm, ctrl).engine == "cpp"
     assert run(ftc.PinocchioPlant(arm, substeps=3), ctrl).engine == "cpp"
+    for method in ("rk4", "midpoint", "euler"):
+        assert run(arm, ctrl, integrator=method).engine == "cpp"
     assert run(arm, ctrl).settings["engine"] == "cpp"
 
 
@@ -45,7 +47,11 @@ def test_anything_else_runs_on_numpy(arm):
     noisy = NoisySensors(ctrl, dt=1e-3, q_noise=1e-4, seed=0)
     assert run(arm, noisy).engine == "numpy"
     assert run(EulerPlant(arm), ctrl).engine == "numpy"
-    assert run(arm, ctrl, integrator="midpoint").engine == "numpy"
+
+    class Heun(ftc.integrators.Midpoint):  # another integrator: no twin
+        pass
+
+    assert run(arm, ctrl, integrator=Heun()).engine == "numpy"
 
     class MyFIDC(ftc.FIDC):  # may override the law: not the C++ twin's
         pass
