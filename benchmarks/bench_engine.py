@@ -1,6 +1,7 @@
 """The compiled engine against its yardsticks and peers, as ratios.
 
-Usage (from a clone, after ``pip install ".[bench]"``)::
+Usage (from a clone, after ``pip install ".[bench]"``, and ``pip install
+drake`` for the Drake peers where Drake has wheels)::
 
     python benchmarks/bench_engine.py            # a few minutes
     python benchmarks/bench_engine.py --quick    # a smoke test
@@ -15,7 +16,11 @@ per-repeat ratios. The groups:
   four ABA per step, or CRBA + NLE for the mimic paper arm; the engine's
   ``time_bare_calls``, compiled with the engine's flags, at the rollout's
   own states), the same calls made from Python, the NumPy path, and
-  MuJoCo's loop in Python and in C for the same computed-torque rollout.
+  MuJoCo's loop in Python and in C for the same computed-torque rollout;
+  on the Panda also Drake (``bench_drake``, skipped without ``pydrake``):
+  the same FIDC rollout on Drake's continuous plant with the loop in
+  Python, and Drake's own C++ diagram (IDC on a discrete plant, another
+  rollout).
 * **batch**: 256 Panda rollouts of 1 s on the engine, one thread and two,
   idle and under load (two busy processes started here, one per core).
 """
@@ -38,6 +43,7 @@ sys.path.insert(0, str(HERE))
 
 import _models  # noqa: E402
 import bench_batch  # noqa: E402
+import bench_drake  # noqa: E402
 import bench_peers  # noqa: E402
 import bench_rollout  # noqa: E402
 from run import _cpu  # noqa: E402
@@ -124,7 +130,32 @@ def single_cases(robot: str) -> dict:
                 f"MuJoCo C loop: {_mujoco_c.why_unavailable()}",
                 file=sys.stderr,
             )
+    if robot == "panda":
+        cases.update(_drake_cases(robot))
     return cases
+
+
+def _drake_cases(robot: str) -> dict:
+    """Drake's Python loop and C++ diagram, or none (on stderr, why)."""
+    reason = bench_drake.why_unavailable()
+    if reason is not None:
+        print(f"Drake peers skipped: {reason}", file=sys.stderr)
+        return {}
+    diff, tol, delta = bench_drake.agreement()
+    print(
+        f"drake_python's final state is {diff:.3g} from simulate's "
+        f"(tolerance {tol:.3g}, from a one-state model difference of "
+        f"{delta:.3g} rad/s^2)",
+        file=sys.stderr,
+    )
+    assert diff <= tol, (diff, tol)
+    py, diagram = bench_drake.DrakePython(), bench_drake.DrakeDiagram()
+    py.setup(robot)
+    diagram.setup(robot)
+    return {
+        "drake_python": (lambda: py.time_drake_python(robot), N_STEPS),
+        "drake_diagram": (lambda: diagram.time_drake_diagram(robot), N_STEPS),
+    }
 
 
 def batch_cases() -> dict:
@@ -177,6 +208,13 @@ def busy(n):
 
 def measure(repeat, min_time):
     out = {"single": {}, "batch": {}}
+    if bench_drake.why_unavailable() is None:
+        diff, tol, delta = bench_drake.agreement()
+        out["drake_agreement"] = {
+            "diff": diff,
+            "tolerance": tol,
+            "one_state_delta": delta,
+        }
     for robot in ("panda", "paper_2dof", "ur5"):
         times = _round_robin(single_cases(robot), repeat, min_time)
         row = {k: statistics.median(v) * 1e6 for k, v in times.items()}
@@ -212,7 +250,8 @@ def markdown(env, r) -> str:
         f"# Engine benchmark, {env['date']}",
         "",
         f"- {env['cpu']}, {env['cores']} usable cores; pin "
-        f"{env['pinocchio']}, MuJoCo {env['mujoco']}, commit "
+        f"{env['pinocchio']}, MuJoCo {env['mujoco']}, Drake "
+        f"{env['drake']}, commit "
         f"{env['commit']}",
         f"- Load average before / after: {env['load_before']} / "
         f"{env['load_after']} (a shared machine)",
@@ -258,11 +297,28 @@ def markdown(env, r) -> str:
             f"{_verdict(px['mujoco_c / engine'] > 1.0)} |"
         )
     lines += ["", "Peers as ratios to the engine (Panda):", ""]
-    for k in ("bare_python", "numpy", "mujoco_python", "mujoco_c"):
+    agree = r.get("drake_agreement", {})
+    notes = {
+        "drake_python": " (the same FIDC rollout: Drake's continuous "
+        "plant, RK4 in Python; final state "
+        f"{agree.get('diff', float('nan')):.2g} from the engine's, "
+        f"tolerance {agree.get('tolerance', float('nan')):.2g})",
+        "drake_diagram": " (not the same rollout: Drake's "
+        "InverseDynamicsController, i.e. IDC, on a discrete plant at 1 ms, "
+        "all C++ under Drake's Simulator)",
+    }
+    for k in (
+        "bare_python",
+        "numpy",
+        "mujoco_python",
+        "mujoco_c",
+        "drake_python",
+        "drake_diagram",
+    ):
         if k in panda["us_per_step"]:
             lines.append(
                 f"- {k}: {panda['us_per_step'][k]:.2f} us/step, "
-                f"{px[k + ' / engine']:.2f}x the engine"
+                f"{px[k + ' / engine']:.2f}x the engine{notes.get(k, '')}"
             )
     lines += [
         "",
@@ -295,6 +351,15 @@ def markdown(env, r) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _drake_version() -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version("drake")
+    except importlib.metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=7)
@@ -318,6 +383,7 @@ def main(argv=None):
         "cores": len(os.sched_getaffinity(0)),
         "pinocchio": pinocchio.__version__,
         "mujoco": mujoco.__version__,
+        "drake": _drake_version(),
         "commit": os.popen(f"git -C {HERE} rev-parse --short HEAD")
         .read()
         .strip(),

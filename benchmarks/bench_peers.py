@@ -36,8 +36,12 @@ def mujoco_available() -> bool:
     return True
 
 
-def _panda_mjcf_urdf() -> str:
-    """Panda URDF text with meshes stripped and the fingers fixed."""
+def _panda_urdf() -> str:
+    """Panda URDF text with meshes stripped and the fingers fixed.
+
+    The fingers become fixed joints at their zero, where ``_models`` locks
+    them; the mimic tag goes with them. The Drake peer parses this text too.
+    """
     case = _models.load("panda")
     text = case.urdf.read_text()
     text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.S)
@@ -48,8 +52,12 @@ def _panda_mjcf_urdf() -> str:
             r"\1fixed\2",
             text,
         )
-    text = re.sub(r"<mimic[^>]*/>", "", text)
-    return text.replace(
+    return re.sub(r"<mimic[^>]*/>", "", text)
+
+
+def _panda_mjcf_urdf() -> str:
+    """:func:`_panda_urdf` with MuJoCo's compiler options."""
+    return _panda_urdf().replace(
         "</robot>",
         '<mujoco><compiler discardvisual="true" fusestatic="false"/>'
         "</mujoco></robot>",
