@@ -66,6 +66,11 @@ def rms_error(rollout: Rollout) -> np.ndarray:
     return np.sqrt(np.mean(rollout.e**2, axis=0))
 
 
+def rms_torque(rollout: Rollout) -> np.ndarray:
+    """Return the root mean square of the torque per joint [N m]."""
+    return np.sqrt(np.mean(rollout.tau**2, axis=0))
+
+
 def torque_rms_second_difference(rollout: Rollout) -> np.ndarray:
     r"""Return the RMS of the torque's second difference per joint [N m].
 
@@ -104,14 +109,16 @@ def joint_metrics(
     Returns:
         One dict per joint with the keys ``tau0``, ``peak_abs_tau``,
         ``t_peak_abs_tau``, ``settling_time`` (a dict keyed by tolerance,
-        seconds or None), ``final_abs_e``, ``final_abs_de``, ``rms_e`` and
-        ``tau_rms_second_difference``, plus ``saturation_fraction`` when
-        the rollout was simulated with ``saturate=True``.
+        seconds or None), ``final_abs_e``, ``final_abs_de``, ``rms_e``,
+        ``rms_tau`` and ``tau_rms_second_difference``, plus
+        ``saturation_fraction`` when the rollout was simulated with
+        ``saturate=True``.
     """
     peak, t_peak = peak_abs_torque(rollout)
     tau0 = initial_torque(rollout)
     fe, fde = final_abs_error(rollout)
     rms = rms_error(rollout)
+    rms_tau = rms_torque(rollout)
     smooth = torque_rms_second_difference(rollout)
     settle = {_tol_key(tol): settling_time(rollout, tol) for tol in tolerances}
     saturation = saturation_fraction(rollout)
@@ -126,6 +133,7 @@ def joint_metrics(
                 "final_abs_e": float(fe[j]),
                 "final_abs_de": float(fde[j]),
                 "rms_e": float(rms[j]),
+                "rms_tau": float(rms_tau[j]),
                 "tau_rms_second_difference": float(smooth[j]),
             }
         )

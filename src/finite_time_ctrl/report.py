@@ -35,6 +35,7 @@ UNITS = {
     "final_abs_e": "rad",
     "final_abs_de": "rad/s",
     "rms_e": "rad",
+    "rms_tau": "N m",
     "tau_rms_second_difference": "N m",
     "saturation_fraction": "1",
 }

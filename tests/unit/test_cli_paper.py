@@ -21,6 +21,7 @@ KEYS = {
     "final_abs_e",
     "final_abs_de",
     "rms_e",
+    "rms_tau",
     "tau_rms_second_difference",
 }
 

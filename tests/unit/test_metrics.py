@@ -92,9 +92,12 @@ def test_joint_metrics_layout():
         "final_abs_e",
         "final_abs_de",
         "rms_e",
+        "rms_tau",
         "tau_rms_second_difference",
     }
     assert list(joints[0]["settling_time"]) == ["1e-2", "1e-3", "1e-4"]
     assert joints[0]["settling_time"]["1e-2"] == pytest.approx(2e-3)
     assert joints[1]["tau0"] == 3.0
     assert joints[0]["rms_e"] == pytest.approx(math.sqrt(1.25 / 3))
+    # tau of joint 0 is (2, 1, 0): RMS sqrt(5 / 3).
+    assert joints[0]["rms_tau"] == pytest.approx(math.sqrt(5 / 3))

@@ -6,8 +6,9 @@ SampledFIDC and ImplicitCTSM (laws that know their torque is held).
 Every class that declares a ``cli_name`` is in
 :mod:`~finite_time_ctrl.controllers.registry`. Real
 conditions wrap any of them (:class:`ControllerWrapper`): sensing
-(:class:`NoisySensors`), delay (:class:`TorqueDelay`) and a torque-rate
-limit (:class:`TorqueRateLimit`).
+(:class:`NoisySensors`), delay (:class:`TorqueDelay`,
+:class:`MeasurementDelay`), a torque-rate limit (:class:`TorqueRateLimit`)
+and time-varying torque disturbances (:class:`TorqueDisturbance`).
 """
 
 from ._wrapper import ControllerWrapper
@@ -15,9 +16,11 @@ from .base import Controller, InverseDynamicsController
 from .cfpd_plus import CFPDPlus
 from .ctsm import CTSM
 from .delayed import TorqueDelay
+from .disturbance import TorqueDisturbance
 from .fidc import FIDC
 from .idc import IDC
 from .implicit_ctsm import ImplicitCTSM
+from .measurement_delay import MeasurementDelay
 from .pid import PID
 from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
@@ -33,10 +36,12 @@ __all__ = [
     "IDC",
     "ImplicitCTSM",
     "InverseDynamicsController",
+    "MeasurementDelay",
     "NoisySensors",
     "PID",
     "SampledFIDC",
     "TorqueDelay",
+    "TorqueDisturbance",
     "TorqueRateLimit",
     "controller_class",
     "registered",

@@ -41,11 +41,15 @@ def plant_for(study, key: tuple):
     ``plant.payload_mass`` m [kg] adds a solid sphere of mass m and radius
     :data:`PAYLOAD_RADIUS` centred on the last joint's frame;
     ``plant.mass_scale`` s multiplies every body's mass and rotational
-    inertia by s (centres of mass unchanged). The controller keeps the
-    nominal robot: these are model errors it does not know about.
+    inertia by s (centres of mass unchanged); ``plant.viscous_friction``
+    [N m s/rad] and ``plant.coulomb_friction`` [N m] are added to every
+    joint's damping and Coulomb friction (wrong friction). The controller
+    keeps the nominal robot: these are model errors it does not know
+    about.
 
     Raises:
-        SettingError: If a payload is negative or a mass scale not > 0.
+        SettingError: If a payload or a friction is negative or a mass
+            scale not > 0.
     """
     plants = _cache("plants")
     full = (pickle.dumps(study.recipe), key)
@@ -61,9 +65,15 @@ def plant_for(study, key: tuple):
         )
     if not scale > 0:
         raise SettingError(f"plant.mass_scale must be > 0; got {scale!r}")
+    friction = []
+    for name in ("viscous_friction", "coulomb_friction"):
+        value = values.get(f"plant.{name}", 0.0)
+        if not value >= 0:
+            raise SettingError(f"plant.{name} must be >= 0; got {value!r}")
+        friction.append(value)
     robot = nominal
-    if payload != 0 or scale != 1:
-        robot = _modified(nominal, payload, scale)
+    if payload != 0 or scale != 1 or any(friction):
+        robot = _modified(nominal, payload, scale, *friction)
     plant = PinocchioPlant(robot)
     for f in study.factors:
         if f.target == "condition":
@@ -149,7 +159,13 @@ def reference_for(study, member: dict, robot: Robot):
     return trajectory, q0
 
 
-def _modified(nominal: Robot, payload: float, scale: float) -> Robot:
+def _modified(
+    nominal: Robot,
+    payload: float,
+    scale: float,
+    viscous: float = 0.0,
+    coulomb: float = 0.0,
+) -> Robot:
     model = pin.Model(nominal.model)
     for i in range(1, model.njoints):
         body = model.inertias[i]
@@ -163,10 +179,12 @@ def _modified(nominal: Robot, payload: float, scale: float) -> Robot:
         )
     return Robot(
         model,
-        name=f"{nominal.name}+payload{payload:g}kg*mass{scale:g}",
+        name=f"{nominal.name}+payload{payload:g}kg*mass{scale:g}"
+        f"+friction{viscous:g},{coulomb:g}",
         urdf_path=nominal.urdf_path,
         package_dirs=nominal.package_dirs,
-        damping=nominal.damping,
+        damping=nominal.damping + viscous,
+        coulomb_friction=nominal.coulomb_friction + coulomb,
     )
 
 

@@ -34,6 +34,7 @@ METRICS = (
     "final_abs_e",
     "final_abs_de",
     "rms_e",
+    "rms_tau",
     "peak_abs_tau",
     "t_peak_abs_tau",
     "tau0",

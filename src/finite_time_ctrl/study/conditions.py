@@ -6,12 +6,13 @@ Noise, delay and disturbance are wrappers of a controller or a plant
 :mod:`~finite_time_ctrl.plants.disturbed`). A study sweeps one through a
 :class:`Condition`: the factor ``condition.<name>`` gives each member a
 value, and the condition turns that value into the wrapped controller
-and/or plant of the member. Four are built in (:data:`BUILT_IN`); a study
-may add its own under other names.
+and/or plant of the member. Those of :data:`BUILT_IN` are built in; a
+study may add its own under other names.
 """
 
 from __future__ import annotations
 
+import functools
 import numbers
 from dataclasses import dataclass
 from typing import Callable
@@ -89,6 +90,59 @@ def with_delay(value, controller, *, dt, seed):
     return TorqueDelay(controller, periods=int(value))
 
 
+def with_quantization(value, controller, *, dt, seed):
+    """Encoders of ``value`` counts per revolution (0: exact positions)."""
+    from ..controllers.sensing import NoisySensors
+
+    if value == 0:
+        return controller
+    counts = _whole(value, "quantization")
+    return NoisySensors(controller, dt=dt, counts=counts)
+
+
+def with_measurement_delay(value, controller, *, dt, seed):
+    """The law sees the state ``value`` periods old (an integer >= 0)."""
+    from ..controllers.measurement_delay import MeasurementDelay
+
+    periods = _whole(value, "measurement_delay")
+    if periods == 0:
+        return controller
+    return MeasurementDelay(controller, periods=periods)
+
+
+def with_torque_disturbance(value, controller, *, dt, seed, **options):
+    """A time-varying torque of amplitude ``value`` [N m] on the joints.
+
+    Args:
+        value: The amplitude A of
+            :class:`~finite_time_ctrl.controllers.TorqueDisturbance`.
+        controller: The wrapped controller.
+        dt: The control period [s].
+        seed: The member's seed (the draws of a random disturbance).
+        **options: ``kind`` and the other settings of
+            :class:`~finite_time_ctrl.controllers.TorqueDisturbance`.
+    """
+    from ..controllers.disturbance import TorqueDisturbance
+
+    if value == 0:
+        return controller
+    return TorqueDisturbance(
+        controller, dt=dt, amplitude=value, seed=seed, **options
+    )
+
+
+def _whole(value, name) -> int:
+    if not (
+        isinstance(value, numbers.Real)
+        and float(value).is_integer()
+        and value >= 0
+    ):
+        raise SettingError(
+            f"condition.{name} is a whole number >= 0; got {value!r}"
+        )
+    return int(value)
+
+
 def with_disturbance(value, plant, *, dt, seed):
     """A constant torque ``value`` [N m] on every joint of the plant."""
     from ..plants.disturbed import DisturbedPlant
@@ -104,4 +158,15 @@ BUILT_IN = {
     "velocity_noise": Condition(controller=with_velocity_noise, context=True),
     "delay": Condition(controller=with_delay, context=True),
     "disturbance": Condition(plant=with_disturbance, context=True),
+    "quantization": Condition(controller=with_quantization, context=True),
+    "measurement_delay": Condition(
+        controller=with_measurement_delay, context=True
+    ),
+    **{
+        f"disturbance_{kind}": Condition(
+            controller=functools.partial(with_torque_disturbance, kind=kind),
+            context=True,
+        )
+        for kind in ("sine", "impulse", "random")
+    },
 }

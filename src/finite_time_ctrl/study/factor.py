@@ -14,7 +14,8 @@ from ..exceptions import SettingError
 TARGETS = {
     "gain": "a gain of every controller of the study, e.g. gain.Kp",
     "plant": "a plant parameter: plant.payload_mass [kg], "
-    "plant.mass_scale [-]",
+    "plant.mass_scale [-], plant.viscous_friction [N m s/rad], "
+    "plant.coulomb_friction [N m]",
     "trajectory": "a parameter of the reference, e.g. trajectory.duration",
     "initial": "initial.offset, q0 = q_d(0) + offset [rad] on every joint",
     "condition": "a real-condition option of the loop, built by a "

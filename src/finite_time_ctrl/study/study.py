@@ -31,7 +31,12 @@ TRAJECTORY_PARAMETERS = {
     "paper": (),
 }
 #: Plant parameters a factor may set (``plant.<name>``).
-PLANT_PARAMETERS = ("payload_mass", "mass_scale")
+PLANT_PARAMETERS = (
+    "payload_mass",
+    "mass_scale",
+    "viscous_friction",
+    "coulomb_friction",
+)
 
 
 @dataclass(frozen=True)
@@ -64,8 +69,7 @@ class Study:
         saturate: Clip torques to the URDF effort limits (as
             ``simulate(saturate=True)``); adds ``saturation_fraction``.
         conditions: Real-condition options by name, beside the built-in
-            ``noise``, ``velocity_noise``, ``delay`` and ``disturbance``
-            (:data:`~finite_time_ctrl.study.conditions.BUILT_IN`): a
+            ones (:data:`~finite_time_ctrl.study.conditions.BUILT_IN`): a
             :class:`~finite_time_ctrl.study.Condition` whose wrappers the
             factor ``condition.<name>`` parameterises.
         name: A label for the outputs.
