@@ -13,6 +13,7 @@ import sys
 import threading
 
 from ..exceptions import FiniteTimeCtrlError
+from . import compare as _compare
 from . import design as _design
 from . import paper as _paper
 from . import robots as _robots
@@ -20,7 +21,15 @@ from . import study as _study
 from . import track as _track
 from . import view as _view
 
-_SUBCOMMANDS = (_design, _paper, _robots, _study, _track, _view)
+_SUBCOMMANDS = (
+    _compare,
+    _design,
+    _paper,
+    _robots,
+    _study,
+    _track,
+    _view,
+)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:

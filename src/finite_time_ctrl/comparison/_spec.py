@@ -1,0 +1,106 @@
+"""Scenarios (and gains) from a TOML file: ``ftc compare --scenarios-file``.
+
+.. code-block:: toml
+
+    [scenarios.heavy_payload]
+    description = "1.5 kg in the gripper, noisy tachometers"
+    "plant.payload_mass" = 1.5                  # [kg]
+    "condition.velocity_noise" = 0.005          # [rad/s]
+
+    [scenarios.wind]
+    disturbance = { kind = "sine", amplitude = 2.0, joints = [0] }
+
+    [controllers.fidc]     # optional: gains instead of the defaults
+    Kp = 30.0
+    Kd = 15.0
+    a1 = 0.6
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..exceptions import SettingError
+from .scenario import Scenario
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+_TOP = {"scenarios", "controllers"}
+#: Largest scenario file read [bytes]: a page of text.
+MAX_BYTES = 1 << 20
+
+
+def read_scenarios(path):
+    """Return ``(scenarios, gains)`` of a TOML file.
+
+    Returns:
+        The :class:`Scenario` objects in file order, and the gains by
+        controller CLI name (empty if the file sets none).
+
+    Raises:
+        FileNotFoundError: If the file does not exist.
+        SettingError: If it is not TOML or a scenario is invalid; the
+            message names the file and the scenario or key.
+    """
+    path = Path(path)
+    size = path.stat().st_size
+    if size > MAX_BYTES:
+        raise SettingError(
+            f"{path}: a scenario file is at most {MAX_BYTES} bytes; got {size}"
+        )
+    try:
+        spec = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise SettingError(
+            f"{path} is not a TOML scenario file: {err}"
+        ) from None
+    unknown = sorted(set(spec) - _TOP)
+    if unknown:
+        raise SettingError(
+            f"{path}: unknown keys {unknown}; a scenario file takes "
+            f"{sorted(_TOP)}"
+        )
+    tables = _table(spec, "scenarios", path)
+    gains = _table(spec, "controllers", path)
+    for name, value in gains.items():
+        if not isinstance(value, dict):
+            raise SettingError(
+                f"{path}: controllers.{name} must be a table of gains; got "
+                f"{value!r}"
+            )
+    scenarios = []
+    for name, table in tables.items():
+        if not isinstance(table, dict):
+            raise SettingError(
+                f"{path}: scenarios.{name} must be a table; got {table!r}"
+            )
+        table = dict(table)
+        description = table.pop("description", "")
+        disturbance = table.pop("disturbance", None)
+        try:
+            scenarios.append(
+                Scenario(
+                    name,
+                    factors=table,
+                    disturbance=disturbance,
+                    description=str(description),
+                )
+            )
+        except SettingError as err:
+            raise SettingError(f"{path}: {err}") from None
+    if not scenarios and not gains:
+        raise SettingError(
+            f"{path} defines no [scenarios.<name>] table (and no gains)"
+        )
+    return scenarios, gains
+
+
+def _table(spec, key, path) -> dict:
+    value = spec.get(key, {})
+    if not isinstance(value, dict):
+        raise SettingError(f"{path}: {key} must be a table; got {value!r}")
+    return value

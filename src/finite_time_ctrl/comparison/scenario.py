@@ -1,0 +1,146 @@
+"""A scenario of a comparison: the real conditions every controller meets."""
+
+from __future__ import annotations
+
+import functools
+import numbers
+import re
+from dataclasses import dataclass, field
+
+from ..controllers.disturbance import KINDS
+from ..exceptions import SettingError
+from ..study import Condition, Factor
+from ..study.conditions import with_torque_disturbance
+
+#: Name of a scenario: it names rows and figure files.
+NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,63}$")
+#: The condition a scenario's ``disturbance`` table is run through.
+DISTURBANCE = "torque_disturbance"
+#: Settings of a ``disturbance`` table beside ``kind`` and ``amplitude``.
+DISTURBANCE_SETTINGS = (
+    "joints",
+    "frequency",
+    "phase",
+    "start",
+    "width",
+    "every",
+    "bandwidth",
+    "components",
+)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Conditions of a comparison, as study factors and a disturbance.
+
+    Args:
+        name: Letters, digits, ``_`` and ``-``, starting with a letter.
+        factors: Study factor names (``plant.mass_scale``,
+            ``condition.velocity_noise``..., see docs/studies.md) to a
+            number (every seed) or a distribution table such as
+            ``{"uniform": (0.0, 1.0)}`` (drawn per Monte-Carlo seed).
+        disturbance: ``None``, or the settings of a
+            :class:`~finite_time_ctrl.controllers.TorqueDisturbance`:
+            ``kind``, ``amplitude`` [N m] and any of
+            :data:`DISTURBANCE_SETTINGS` (e.g. ``joints``).
+        description: One line saying what the scenario models.
+
+    Raises:
+        SettingError: If the name, a factor or the disturbance is
+            invalid; the message names the scenario.
+    """
+
+    name: str
+    factors: dict = field(default_factory=dict)
+    disturbance: dict | None = None
+    description: str = ""
+
+    def __post_init__(self):
+        """Check the name, the factors and the disturbance's keys."""
+        if not (isinstance(self.name, str) and NAME.match(self.name)):
+            raise SettingError(
+                f"a scenario name is letters, digits, '_' and '-', starting "
+                f"with a letter (at most 64); got {self.name!r}"
+            )
+        if not isinstance(self.factors, dict):
+            raise SettingError(
+                f"scenario {self.name!r}: factors must be a table of "
+                f"factor = value; got {self.factors!r}"
+            )
+        self.study_factors()  # raises on a bad factor
+        if self.disturbance is not None:
+            self._check_disturbance()
+
+    def _check_disturbance(self):
+        d = self.disturbance
+        where = f"scenario {self.name!r}: disturbance"
+        if not isinstance(d, dict):
+            raise SettingError(f"{where} must be a table; got {d!r}")
+        if d.get("kind") not in KINDS:
+            raise SettingError(
+                f"{where}: kind must be one of {sorted(KINDS)}; got "
+                f"{d.get('kind')!r}"
+            )
+        amplitude = d.get("amplitude")
+        if isinstance(amplitude, bool) or not isinstance(
+            amplitude, numbers.Real
+        ):
+            raise SettingError(
+                f"{where}: amplitude must be a number [N m]; got {amplitude!r}"
+            )
+        unknown = sorted(set(d) - {"kind", "amplitude", *DISTURBANCE_SETTINGS})
+        if unknown:
+            raise SettingError(
+                f"{where}: unknown settings {unknown}; it takes kind, "
+                f"amplitude and {list(DISTURBANCE_SETTINGS)}"
+            )
+
+    def study_factors(self) -> tuple:
+        """Return the scenario as study :class:`Factor` objects.
+
+        Raises:
+            SettingError: If a factor is invalid (naming the scenario).
+        """
+        out = []
+        for name, law in self.factors.items():
+            try:
+                if isinstance(law, dict):
+                    out.append(Factor(name, **law))
+                else:
+                    out.append(Factor(name, values=(law,)))
+            except (SettingError, TypeError) as err:
+                raise SettingError(
+                    f"scenario {self.name!r}: factor {name!r}: {err}"
+                ) from None
+            if out[-1].target == "gain":
+                raise SettingError(
+                    f"scenario {self.name!r}: factor {name!r}: a scenario "
+                    f"sets conditions, not gains (give gains per controller)"
+                )
+        if self.disturbance is not None:
+            out.append(
+                Factor(
+                    f"condition.{DISTURBANCE}",
+                    values=(self.disturbance["amplitude"],),
+                )
+            )
+        return tuple(out)
+
+    def study_conditions(self) -> dict:
+        """Return the study conditions the scenario's disturbance needs."""
+        if self.disturbance is None:
+            return {}
+        options = {
+            k: v for k, v in self.disturbance.items() if k != "amplitude"
+        }
+        wrap = functools.partial(with_torque_disturbance, **options)
+        return {DISTURBANCE: Condition(controller=wrap, context=True)}
+
+    def describe(self) -> dict:
+        """Return the scenario as JSON-ready data."""
+        out = {"name": self.name, "factors": dict(self.factors)}
+        if self.disturbance is not None:
+            out["disturbance"] = dict(self.disturbance)
+        if self.description:
+            out["description"] = self.description
+        return out

@@ -1,0 +1,203 @@
+"""``ftc compare``: the table's layout, its seeds, and its errors.
+
+Short runs (0.3 s horizons, two seeds) on the paper's 2-DOF arm, in this
+process; docs/compare.md holds the full-length results.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from finite_time_ctrl.cli import main
+from finite_time_ctrl.comparison import COLUMNS, SCENARIOS, compare
+
+SHORT = ["--t-final", "0.3", "--executor", "in-process", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def compare_out(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare")
+    argv = [
+        "compare",
+        "--controllers",
+        "fidc,idc",
+        "--scenarios",
+        "nominal,velocity_noise",
+        "--seeds",
+        "2",
+        "--out",
+        str(out),
+        *SHORT,
+    ]
+    assert main(argv) == 0
+    return out
+
+
+def test_writes_csv_and_parquet_one_row_per_scenario_controller_seed_joint(
+    compare_out,
+):
+    csv = pd.read_csv(compare_out / "table.csv")
+    parquet = pd.read_parquet(compare_out / "table.parquet")
+    expected = [*COLUMNS, "saturation_fraction", "condition.velocity_noise"]
+    assert list(csv.columns) == expected
+    assert list(parquet.columns) == expected
+    # 2 scenarios x 2 controllers x 2 seeds x 2 joints, each once.
+    assert len(parquet) == 16
+    keys = ["scenario", "controller", "seed", "joint"]
+    assert not parquet.duplicated(keys).any()
+    assert set(parquet["scenario"]) == {"nominal", "velocity_noise"}
+    assert set(parquet["controller"]) == {"fidc", "idc"}
+    assert parquet["success"].all()
+    # The CSV holds the Parquet's numbers (to its printed precision).
+    np.testing.assert_allclose(
+        csv["rms_e"].to_numpy(), parquet["rms_e"].to_numpy(), rtol=1e-12
+    )
+
+
+def test_writes_a_summary_figures_and_a_complete_manifest(compare_out):
+    summary = pd.read_csv(compare_out / "summary.csv")
+    assert len(summary) == 4  # scenario x controller
+    assert (summary["seeds"] == 2).all()
+    manifest = json.loads((compare_out / "manifest.json").read_text())
+    assert manifest["complete"] is True
+    assert manifest["rows"] == 16
+    for name in (
+        "nominal.png",
+        "velocity_noise.png",
+        "overview_rms_e.png",
+        "table.csv",
+        "table.parquet",
+    ):
+        assert name in manifest["files"]
+        assert (compare_out / name).stat().st_size > 0
+
+
+def _short(seed, scenarios=("nominal", "velocity_noise")):
+    return compare(
+        "paper_2dof",
+        ["fidc", "idc"],
+        list(scenarios),
+        seeds=2,
+        seed=seed,
+        t_final=0.3,
+    )
+
+
+def test_the_same_seed_gives_the_same_table_another_other_noise():
+    a, b, c = _short(7), _short(7), _short(8)
+    pd.testing.assert_frame_equal(a, b)
+    noisy = a["scenario"] == "velocity_noise"
+    # Nothing is drawn in the nominal scenario: the seed changes nothing.
+    pd.testing.assert_frame_equal(a[~noisy], c[~noisy])
+    roughness = "tau_rms_second_difference"
+    assert not np.allclose(a.loc[noisy, roughness], c.loc[noisy, roughness])
+    # Within one run, the two Monte-Carlo seeds draw different noise.
+    rows = a[noisy & (a["controller"] == "idc")]
+    by_seed = rows.groupby("seed")[roughness].sum()
+    assert by_seed[0] != by_seed[1]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["--scenarios", "nominal,windy"], "no scenario is named 'windy'"),
+        (["--controllers", "fidc,lqr"], "no controller is named 'lqr'"),
+        (["--scenarios", "nominal,,noise"], "comma-separated list"),
+    ],
+)
+def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
+    out = tmp_path / "out"
+    code = main(["compare", *argv, "--out", str(out), *SHORT])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err
+    assert "Traceback" not in err
+    assert not out.exists()  # nothing written, not even the directory
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[scenarios.a\n", "is not a TOML scenario file"),
+        ("[scenario.a]\nx = 1\n", "unknown keys ['scenario']"),
+        (
+            '[scenarios.heavy]\n"plant.payload" = 1.0\n',
+            "scenario 'heavy': factor 'plant.payload'",
+        ),
+        (
+            '[scenarios.wet]\n"condition.rain" = 1.0\n',
+            "scenario 'wet': factor 'condition.rain'",
+        ),
+        (
+            '[scenarios.gust]\ndisturbance = { kind = "gust", '
+            "amplitude = 1.0 }\n",
+            "scenario 'gust': disturbance: kind must be one of",
+        ),
+        (
+            '[scenarios.gust]\ndisturbance = { kind = "sine", '
+            "amplitude = 1.0, joints = [5] }\n",
+            "scenario 'gust': TorqueDisturbance: a joint is a name or an "
+            "index in [0, 1]",
+        ),
+        ('[scenarios."2fast"]\n', "a scenario name is letters"),
+    ],
+)
+def test_a_bad_scenario_file_exits_2_naming_the_culprit(
+    tmp_path, capsys, text, needle
+):
+    spec = tmp_path / "scenarios.toml"
+    spec.write_text(text)
+    code = main(
+        [
+            "compare",
+            "--scenarios-file",
+            str(spec),
+            "--controllers",
+            "idc",
+            "--out",
+            str(tmp_path / "out"),
+            *SHORT,
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err, err
+    assert "Traceback" not in err
+
+
+def test_a_scenario_file_adds_scenarios_and_gains(tmp_path):
+    spec = tmp_path / "scenarios.toml"
+    spec.write_text(
+        """
+[scenarios.shoulder_gust]
+description = "a 1 Hz torque on the first joint only, heavier links"
+"plant.mass_scale" = 1.1
+disturbance = { kind = "sine", amplitude = 3.0, joints = [0] }
+
+[controllers.idc]
+Kp = 20.0
+Kd = 10.0
+"""
+    )
+    out = tmp_path / "out"
+    argv = ["compare", "--scenarios-file", str(spec), "--controllers"]
+    code = main([*argv, "idc", "--seeds", "1", "--out", str(out), *SHORT])
+    assert code == 0
+    table = pd.read_parquet(out / "table.parquet")
+    assert set(table["scenario"]) == {"shoulder_gust"}
+    assert (table["condition.torque_disturbance"] == 3.0).all()
+    assert (table["plant.mass_scale"] == 1.1).all()
+    settings = json.loads((out / "manifest.json").read_text())["settings"]
+    assert settings["scenarios_file"] == str(spec)
+    # The file's gains replace IDC's defaults (Kp = 50, Kd = 25).
+    assert settings["gains"]["idc"] == {"Kp": 20.0, "Kd": 10.0}
+
+
+def test_list_scenarios_prints_every_built_in_one(capsys):
+    assert main(["compare", "--list-scenarios"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == list(SCENARIOS)
