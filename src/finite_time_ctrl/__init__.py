@@ -8,6 +8,7 @@ three controllers it is compared with.
 from . import design, integrators, metrics, plants, trajectories
 from ._sig import sig
 from ._version import __version__
+from .comparison import compare
 from .controllers import (
     CTSM,
     FIDC,
@@ -69,6 +70,7 @@ __all__ = [
     "ViewerError",
     "__version__",
     "check_limits",
+    "compare",
     "design",
     "integrators",
     "known_robots",

@@ -168,7 +168,7 @@ def test_every_controller_runs_disturbed_and_late_alone_and_batched(
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"kind": "step"}, "kind must be one of"),
+        ({"kind": "ramp"}, "kind must be one of"),
         ({"kind": "sine", "amplitude": math.nan}, "amplitude must be a fin"),
         ({"kind": "sine", "frequency": 0.0}, "frequency must be a finite"),
         ({"kind": "impulse", "width": 1e-4}, "width must be a finite .* >="),
@@ -192,3 +192,37 @@ def test_repr_shows_the_disturbance(paper_arm):
     assert text.startswith("TorqueDisturbance(IDC(")
     assert "kind='sine'" in text and "frequency=1.0" in text
     assert "seed" not in text  # a sine draws nothing
+
+
+def test_a_step_from_zero_moves_the_arm_as_a_constant_plant_torque(
+    paper_arm,
+):
+    """Cross-check with DisturbedPlant: a step at t = 0 is the same torque
+    held over every period, so the two rollouts' states agree to rounding
+    (they differ only in where d is added: the law's output or the
+    plant's input); Rollout.tau differs by d exactly."""
+    from finite_time_ctrl.plants import DisturbedPlant, PinocchioPlant
+
+    inner = _law(paper_arm, "fidc")
+    d = np.array([0.0, 1.5])  # [N m]
+    step = TorqueDisturbance(
+        inner, dt=DT, kind="step", amplitude=1.5, start=0.0, joints=[1]
+    )
+    traj = PaperTrajectory()
+    q0 = traj(0.0).q + 0.05
+    a = ftc.simulate(paper_arm, step, traj, q0, t_final=0.3, dt=DT)
+    plant = DisturbedPlant(PinocchioPlant(paper_arm), d)
+    b = ftc.simulate(plant, inner, traj, q0, t_final=0.3, dt=DT)
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.tau - d, b.tau, rtol=0, atol=1e-9)
+
+
+def test_a_late_step_starts_at_its_start(paper_arm):
+    inner = _law(paper_arm, "idc")
+    ctrl = TorqueDisturbance(
+        inner, dt=DT, kind="step", amplitude=2.0, start=0.04
+    )
+    ro, d = _applied_disturbance(paper_arm, ctrl, inner, t_final=0.08)
+    on = np.flatnonzero(np.abs(d[:, 0] - 2.0) < 1e-9)
+    np.testing.assert_array_equal(on, np.arange(40, 81))
+    np.testing.assert_allclose(d[:40], 0.0, rtol=0, atol=1e-9)

@@ -1,4 +1,4 @@
-"""A time-varying torque disturbance: sinusoidal, impulsive or random."""
+"""A time-varying torque disturbance: a step, sinusoidal, impulsive, random."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from ._wrapper import ControllerWrapper, check_period, period
 _WHERE = "TorqueDisturbance"
 #: The kinds of disturbance and the settings each reads.
 KINDS = {
+    "step": ("start",),
     "sine": ("frequency", "phase"),
     "impulse": ("start", "width", "every"),
     "random": ("bandwidth", "components"),
@@ -32,6 +33,8 @@ class TorqueDisturbance(ControllerWrapper):
     wrapped law's and the step counter k (the loop gives no time). The
     kinds, on the joints ``joints`` (zero on the others), amplitude A:
 
+    - ``"step"``: :math:`d(t) = A` for :math:`t \ge t_0`, else 0 (from
+      :math:`t_0 = 0`: a constant load on chosen joints).
     - ``"sine"``: :math:`d(t) = A \sin(2\pi f t + \varphi)`.
     - ``"impulse"``: :math:`d(t) = A` for :math:`t_0 \le t < t_0 + w`
       (and, with ``every`` P, on every :math:`[t_0 + jP, t_0 + jP + w)`),
@@ -52,12 +55,13 @@ class TorqueDisturbance(ControllerWrapper):
     Args:
         inner: The wrapped controller.
         dt: The control period T the loop runs at [s].
-        kind: ``"sine"``, ``"impulse"`` or ``"random"``.
+        kind: ``"step"``, ``"sine"``, ``"impulse"`` or ``"random"``.
         amplitude: A [N m], finite.
         joints: Velocity indices or joint names disturbed; None: all.
         frequency: f of ``"sine"`` [Hz], > 0 (default 1).
         phase: :math:`\varphi` of ``"sine"`` [rad] (default 0).
-        start: :math:`t_0` of ``"impulse"`` [s], >= 0 (default 0.5).
+        start: :math:`t_0` of ``"step"`` and ``"impulse"`` [s], >= 0
+            (default 0.5).
         width: w of ``"impulse"`` [s], >= dt (default 10 dt).
         every: P of ``"impulse"`` [s], > width, or None (one pulse).
         bandwidth: B of ``"random"`` [Hz], > 0 (default 5).
@@ -142,7 +146,11 @@ class TorqueDisturbance(ControllerWrapper):
         """
         d = np.zeros(self.robot.nv)
         a = self.amplitude
-        if self.kind == "sine":
+        if self.kind == "step":
+            # Half a nanosecond of slack: t_k = k T is rounded.
+            if t - self.start + 5e-10 >= 0:
+                d[self._rows] = a
+        elif self.kind == "sine":
             w = 2.0 * math.pi * self.frequency
             d[self._rows] = a * math.sin(w * t + self.phase)
         elif self.kind == "impulse":

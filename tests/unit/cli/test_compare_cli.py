@@ -87,7 +87,7 @@ def _short(seed, scenarios=("nominal", "velocity_noise")):
     )
 
 
-def test_the_same_seed_gives_the_same_table_another_other_noise():
+def test_the_same_seed_gives_the_same_table_another_seed_other_noise():
     a, b, c = _short(7), _short(7), _short(8)
     pd.testing.assert_frame_equal(a, b)
     noisy = a["scenario"] == "velocity_noise"
@@ -201,3 +201,25 @@ def test_list_scenarios_prints_every_built_in_one(capsys):
     assert main(["compare", "--list-scenarios"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == list(SCENARIOS)
+
+
+def test_the_panda_example_scenarios_are_valid_on_the_panda():
+    """examples/panda_compare_scenarios.toml, as docs/compare.md runs it:
+    every scenario builds (its joints exist on the Panda)."""
+    from pathlib import Path
+
+    import finite_time_ctrl as ftc
+    from finite_time_ctrl.comparison import read_scenarios
+    from finite_time_ctrl.comparison._run import comparison_gains
+    from finite_time_ctrl.controllers import IDC, TorqueDisturbance
+
+    path = Path(__file__).resolve().parents[3] / "examples"
+    scenarios, gains = read_scenarios(path / "panda_compare_scenarios.toml")
+    assert gains == {}
+    robot = ftc.load_robot("panda", locked_joints=["panda_finger_joint1"])
+    law = IDC(robot, **comparison_gains(robot, ["idc"])["idc"])
+    disturbed = [s for s in scenarios if s.disturbance is not None]
+    assert len(disturbed) == 4
+    for s in disturbed:
+        ctrl = TorqueDisturbance(law, dt=1e-3, **s.disturbance)
+        assert ctrl.joints == (0, 1, 2, 3)  # the shoulder and elbow
