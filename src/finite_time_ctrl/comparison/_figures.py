@@ -82,9 +82,12 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
             fontsize=8,
         )
         ax.set_yticks(range(len(controllers)), controllers, fontsize=8)
+        lo, hi = image.get_clim()
         for i in range(logs.shape[0]):
             for j in range(logs.shape[1]):
                 if np.isfinite(values[i, j]):
+                    # Dark text on the bright (upper) half of viridis.
+                    bright = logs[i, j] > 0.5 * (lo + hi)
                     ax.text(
                         j,
                         i,
@@ -92,7 +95,7 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
                         ha="center",
                         va="center",
                         fontsize=6,
-                        color="w",
+                        color="k" if bright else "w",
                     )
         fig.colorbar(image, ax=ax, label=f"log10 {metric}")
         ax.set_title(f"{metric} (worst joint, mean over seeds)", fontsize=9)
