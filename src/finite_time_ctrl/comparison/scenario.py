@@ -35,10 +35,11 @@ class Scenario:
 
     Args:
         name: Letters, digits, ``_`` and ``-``, starting with a letter.
-        factors: Study factor names (``plant.mass_scale``,
-            ``condition.velocity_noise``..., see docs/studies.md) to a
-            number (every seed) or a distribution table such as
-            ``{"uniform": (0.0, 1.0)}`` (drawn per Monte-Carlo seed).
+        factors: Study factor names of the ``plant.`` and ``condition.``
+            kinds (``plant.mass_scale``, ``condition.velocity_noise``...,
+            see docs/studies.md) to a number (every seed) or a
+            distribution table such as ``{"uniform": (0.0, 1.0)}`` (drawn
+            per Monte-Carlo seed).
         disturbance: ``None``, or the settings of a
             :class:`~finite_time_ctrl.controllers.TorqueDisturbance`:
             ``kind``, ``amplitude`` [N m] and any of
@@ -103,19 +104,25 @@ class Scenario:
         """
         out = []
         for name, law in self.factors.items():
+            where = f"scenario {self.name!r}: factor {name!r}"
+            if isinstance(law, dict) and "values" in law:
+                raise SettingError(
+                    f"{where}: a scenario is one point, not a grid; give a "
+                    f"number, or a distribution (uniform, loguniform, "
+                    f"normal) drawn per seed"
+                )
             try:
                 if isinstance(law, dict):
                     out.append(Factor(name, **law))
                 else:
                     out.append(Factor(name, values=(law,)))
             except (SettingError, TypeError) as err:
+                raise SettingError(f"{where}: {err}") from None
+            if out[-1].target not in ("plant", "condition"):
                 raise SettingError(
-                    f"scenario {self.name!r}: factor {name!r}: {err}"
-                ) from None
-            if out[-1].target == "gain":
-                raise SettingError(
-                    f"scenario {self.name!r}: factor {name!r}: a scenario "
-                    f"sets conditions, not gains (give gains per controller)"
+                    f"{where}: a scenario sets plant.* and condition.* "
+                    f"factors (the conditions); gains, the reference and "
+                    f"the initial state are the comparison's own"
                 )
         if self.disturbance is not None:
             out.append(

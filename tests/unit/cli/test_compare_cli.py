@@ -144,6 +144,15 @@ def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
             "index in [0, 1]",
         ),
         ('[scenarios."2fast"]\n', "a scenario name is letters"),
+        (
+            '[scenarios.grid]\n"plant.mass_scale" = { values = [1, 2] }\n',
+            "scenario 'grid': factor 'plant.mass_scale': a scenario is one "
+            "point",
+        ),
+        (
+            '[scenarios.tuned]\n"gain.Kp" = 20.0\n',
+            "scenario 'tuned': factor 'gain.Kp': a scenario sets plant.*",
+        ),
     ],
 )
 def test_a_bad_scenario_file_exits_2_naming_the_culprit(
@@ -223,3 +232,16 @@ def test_the_panda_example_scenarios_are_valid_on_the_panda():
     for s in disturbed:
         ctrl = TorqueDisturbance(law, dt=1e-3, **s.disturbance)
         assert ctrl.joints == (0, 1, 2, 3)  # the shoulder and elbow
+
+
+def test_docs_describe_every_column_of_the_table():
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[3] / "docs" / "compare.md"
+    text = page.read_text()
+    for column in (*COLUMNS, "saturation_fraction"):
+        if column.startswith("settling_time_") and column != (
+            "settling_time_1e-2"
+        ):
+            column = "…" + column.removeprefix("settling_time_")
+        assert f"`{column}`" in text, column
