@@ -15,7 +15,9 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
 
     Per scenario (``<scenario>.<fmt>``): a bar per controller of each
     metric of :data:`SHOWN`, the mean over the seeds of the worst joint,
-    with the seeds' min to max as an error bar, on a log scale. Overview
+    with the seeds' min to max as an error bar (a log scale where the
+    means span over a decade; "n/a" where a controller failed, did not
+    settle or scored exactly 0). Overview
     (``overview_<metric>.<fmt>``): the log10 of that mean, controllers
     against scenarios. Failed or unsettled members are left out.
 
@@ -29,6 +31,7 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     controllers = list(dict.fromkeys(members["controller"]))
     x = np.arange(len(controllers))
@@ -49,14 +52,29 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
                 ecolor="k",
                 capsize=3,
             )
-            if ok.any():
+            if ok.any() and mean[ok].max() > 10 * mean[ok].min():
                 ax.set_yscale("log")
+                # Minor labels crowd a log axis: the decades suffice.
+                ax.yaxis.set_minor_formatter(NullFormatter())
+            for i in np.flatnonzero(~ok):
+                # Failed, not settled, or exactly zero: say so.
+                ax.text(
+                    i,
+                    0.02,
+                    "n/a",
+                    ha="center",
+                    fontsize=7,
+                    transform=ax.get_xaxis_transform(),
+                )
             ax.set_xticks(x, controllers, rotation=45, fontsize=8)
             ax.set_title(metric, fontsize=9)
         fig.suptitle(
             f"{scenario}: worst joint, mean (bars) and range of seeds"
         )
-        fig.tight_layout()
+        # Fixed margins: tight_layout took most of the figures' time.
+        fig.subplots_adjust(
+            left=0.07, right=0.98, bottom=0.14, top=0.88, hspace=0.55
+        )
         _save(fig, out, scenario, fmt, dpi)
         plt.close(fig)
     scenarios = list(dict.fromkeys(members["scenario"]))
@@ -99,7 +117,7 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
                     )
         fig.colorbar(image, ax=ax, label=f"log10 {metric}")
         ax.set_title(f"{metric} (worst joint, mean over seeds)", fontsize=9)
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.12, right=0.95, bottom=0.3, top=0.9)
         _save(fig, out, f"overview_{metric}", fmt, dpi)
         plt.close(fig)
 
