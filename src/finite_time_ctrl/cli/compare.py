@@ -208,6 +208,11 @@ def run(args) -> int:
         finally:
             executor.close()
         seconds = time.perf_counter() - start
+        # What each scenario was, for the record (names alone may change).
+        out.settings["scenario_definitions"] = [
+            (SCENARIOS[s] if isinstance(s, str) else s).describe()
+            for s in (list(SCENARIOS) if scenarios is None else scenarios)
+        ]
         stage_outputs(
             table,
             out,

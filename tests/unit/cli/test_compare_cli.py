@@ -65,6 +65,9 @@ def test_writes_a_summary_figures_and_a_complete_manifest(compare_out):
     manifest = json.loads((compare_out / "manifest.json").read_text())
     assert manifest["complete"] is True
     assert manifest["rows"] == 16
+    definitions = manifest["settings"]["scenario_definitions"]
+    assert [d["name"] for d in definitions] == ["nominal", "velocity_noise"]
+    assert definitions[1]["factors"] == {"condition.velocity_noise": 0.01}
     for name in (
         "nominal.png",
         "velocity_noise.png",
