@@ -107,10 +107,11 @@ def test_settings_of_the_pinocchio_plant_are_refused_for_a_plant(paper_arm):
 
 
 def test_automatic_substeps_follow_the_damping_and_are_capped():
+    """The explicit mode's substeps come from RK4's stability bound."""
     model = pin.buildSampleModelManipulator()
     stiff = ftc.Robot(model, damping=np.full(6, 50.0))
     rate = stiff.damping_rate()
-    plant = ftc.PinocchioPlant(stiff)
+    plant = ftc.PinocchioPlant(stiff, dissipation="explicit")
     dt = 5e-2  # [s]; rate * dt = 7.4
     n = plant.substeps(dt)
     # RK4's real stability bound is 2.78; the plant keeps h * rate <= 2
@@ -119,11 +120,43 @@ def test_automatic_substeps_follow_the_damping_and_are_capped():
     assert (dt / n) * rate <= 2.0 + 1e-12
     assert (dt / (n - 1)) * rate > 2.0
     assert ftc.PinocchioPlant(ftc.Robot(model)).substeps(dt) == 1
-    huge = ftc.PinocchioPlant(ftc.Robot(model, damping=np.full(6, 1e12)))
+    huge = ftc.PinocchioPlant(
+        ftc.Robot(model, damping=np.full(6, 1e12)), dissipation="explicit"
+    )
     with pytest.raises(ftc.SettingError, match="MAX_SUBSTEPS=10000"):
         huge.substeps(1e-2)
     with pytest.raises(ftc.SettingError, match=r"\[1, 10000\]"):
         ftc.PinocchioPlant(stiff, substeps=0)
+
+
+def test_implicit_substeps_come_from_accuracy_not_the_damping():
+    """Steps of at most EXPONENTIAL_STEP, whatever the relaxation rate."""
+    from finite_time_ctrl.plants.pinocchio_plant import EXPONENTIAL_STEP
+
+    model = pin.buildSampleModelManipulator()
+    for d in (50.0, 1e12):
+        plant = ftc.PinocchioPlant(ftc.Robot(model, damping=np.full(6, d)))
+        assert plant.dissipation == "implicit"
+        assert plant.substeps(EXPONENTIAL_STEP) == 1
+        assert plant.substeps(3 * EXPONENTIAL_STEP) == 3
+        assert plant.substeps(3.5 * EXPONENTIAL_STEP) == 4
+    with pytest.raises(ftc.SettingError, match="MAX_SUBSTEPS=10000"):
+        plant.substeps(10_001 * EXPONENTIAL_STEP)
+
+
+def test_the_dissipation_mode_is_checked_and_shown():
+    model = pin.buildSampleModelManipulator()
+    robot = ftc.Robot(model, damping=np.full(6, 1.0))
+    assert ftc.PinocchioPlant(robot, integrator="euler").dissipation == (
+        "explicit"
+    )
+    assert "dissipation='implicit'" in repr(ftc.PinocchioPlant(robot))
+    with pytest.raises(ftc.SettingError, match="'implicit', 'explicit'"):
+        ftc.PinocchioPlant(robot, dissipation="exact")
+    with pytest.raises(ftc.SettingError, match="needs integrator='rk4'"):
+        ftc.PinocchioPlant(
+            robot, integrator="midpoint", dissipation="implicit"
+        )
 
 
 def test_a_mass_matrix_that_stops_being_positive_definite_is_named(

@@ -8,11 +8,20 @@ import numbers
 import numpy as np
 
 from .. import integrators
+from .._dissipation import has_dissipation, linearisation
 from ..exceptions import SettingError
 from ..robot import Robot
+from ._exponential import exponential_rk4_step
 
 #: Most substeps a period may take; above it the plant refuses the period.
 MAX_SUBSTEPS = 10_000
+
+#: Longest step the automatic substeps of the implicit mode take [s]: an
+#: accuracy bound, not a stability one (the exponential step has none).
+#: Measured on xarm7, z1 and talos_arm with FIDC at 1 ms (see
+#: docs/real_robots.md): one 1 ms step per period leaves the final error
+#: within 1e-10 rad of a converged explicit rollout.
+EXPONENTIAL_STEP = 1e-3
 
 #: Fraction of the integrator's real stability bound the automatic
 #: substeps keep ``h * rate`` under (RK4: 0.72 * 2.78 = 2).
@@ -22,31 +31,58 @@ _STABILITY_MARGIN = 0.72
 class PinocchioPlant:
     r"""A :class:`~finite_time_ctrl.Robot` simulated by Pinocchio.
 
-    Each control period is ``substeps`` steps of the integrator (RK4 by
-    default) on Eq. (1), the torque held over the period. The forward
-    dynamics is ABA (``abaInParallel`` for a batch), or a solve of CRBA for
-    mimic joints; configurations move on the joints' Lie groups
-    (Pinocchio's ``integrate``) where nq != nv.
+    Each control period is ``substeps`` steps of the integrator on Eq. (1),
+    the torque held over the period. The forward dynamics is ABA
+    (``abaInParallel`` for a batch), or a solve of CRBA for mimic joints;
+    configurations move on the joints' Lie groups (Pinocchio's
+    ``integrate``) where nq != nv.
+
+    Damping and Coulomb friction (``dissipation``) are integrated in one of
+    two ways:
+
+    - ``"implicit"`` (the default with RK4): exponential RK4 (Cox and
+      Matthews 2002, "ETDRK4"; see
+      :mod:`finite_time_ctrl.plants._exponential`), which integrates the
+      dissipation linearised at the start of each step exactly (the damping
+      exactly, the friction by its local slope) and the rest to order 4.
+      It has no stability bound on the relaxation rates, so the automatic
+      substeps come from accuracy alone: steps of at most
+      ``EXPONENTIAL_STEP`` = 1 ms. On a robot with neither damping nor
+      friction the plant takes the integrator's explicit RK4 steps, the
+      same numbers as ``"explicit"``.
+    - ``"explicit"``: the integrator's own steps, the dissipation evaluated
+      like every other force. ``substeps=None`` then picks the fewest for
+      which the fastest dissipation mode (rate
+      :meth:`~finite_time_ctrl.Robot.dissipation_rate`) stays within the
+      integrator's stability interval with a margin, ``h * rate <= 0.72 *
+      bound`` (2 for RK4): 373 substeps per 1 ms period on xarm7.
 
     Args:
         robot: The simulated robot.
-        substeps: Integrator steps per control period, an integer >= 1;
-            ``None`` picks the fewest for which the fastest dissipation
-            mode, damping and regularised Coulomb friction (rate
-            :meth:`~finite_time_ctrl.Robot.dissipation_rate`), stays within
-            the integrator's stability interval with a margin, ``h * rate <=
-            0.72 * bound`` (2 for RK4).
+        substeps: Integrator steps per control period, an integer >= 1, or
+            ``None`` for the automatic count above.
         integrator: ``"rk4"``, ``"midpoint"``, ``"euler"`` or an
             :class:`~finite_time_ctrl.integrators.Integrator`.
+        dissipation: ``"implicit"``, ``"explicit"``, or ``None``:
+            ``"implicit"`` with RK4, ``"explicit"`` with any other
+            integrator (the exponential method is RK4's). Read back as
+            :attr:`dissipation`.
 
     Raises:
         TypeError: If ``robot`` is not a Robot.
         SettingError: If ``substeps`` is not an integer in
-            [1, MAX_SUBSTEPS] or the integrator is unknown.
+            [1, MAX_SUBSTEPS], the integrator is unknown, or
+            ``dissipation`` is not a mode (or ``"implicit"`` with an
+            integrator other than RK4).
     """
 
     def __init__(
-        self, robot: Robot, substeps: int | None = None, *, integrator="rk4"
+        self,
+        robot: Robot,
+        substeps: int | None = None,
+        *,
+        integrator="rk4",
+        dissipation=None,
     ):
         """Check the settings (see the class docstring)."""
         if not isinstance(robot, Robot):
@@ -58,6 +94,7 @@ class PinocchioPlant:
             substeps = _check_substeps(substeps)
         self.robot = robot
         self.integrator = integrators.get(integrator)
+        self.dissipation = _check_dissipation(dissipation, self.integrator)
         self._substeps = substeps
         self._rate = None  # the damping rate, computed on first need
         self._move = np.add if robot.is_euclidean else robot.integrate
@@ -72,6 +109,16 @@ class PinocchioPlant:
         """Size of the velocity."""
         return self.robot.nv
 
+    @property
+    def steps_exponentially(self) -> bool:
+        """Whether :meth:`step` takes exponential RK4 steps now.
+
+        True in the ``"implicit"`` mode on a robot with damping or
+        friction; otherwise the plant takes the integrator's explicit
+        steps (on a dissipation-free robot both modes are that).
+        """
+        return self.dissipation == "implicit" and has_dissipation(self.robot)
+
     def substeps(self, dt: float) -> int:
         """Return the integrator steps per control period ``dt`` [s].
 
@@ -80,6 +127,16 @@ class PinocchioPlant:
         """
         if self._substeps is not None:
             return self._substeps
+        if self.steps_exponentially:
+            # The factor forgives the round-off of dt = k * EXPONENTIAL_STEP.
+            n = max(1, math.ceil(dt / EXPONENTIAL_STEP * (1.0 - 1e-12)))
+            if n > MAX_SUBSTEPS:
+                raise SettingError(
+                    f"dt={dt:g} s would need {n} exponential steps of at "
+                    f"most {EXPONENTIAL_STEP:g} s, more than "
+                    f"MAX_SUBSTEPS={MAX_SUBSTEPS}; lower dt or give substeps"
+                )
+            return n
         if self._rate is None:
             self._rate = self.robot.dissipation_rate()
         bound = _STABILITY_MARGIN * self.integrator.real_stability_bound
@@ -102,11 +159,22 @@ class PinocchioPlant:
         accel, move, method = (
             self.robot._forward_dynamics,
             self._move,
-            (self.integrator.step),
+            self._method(),
         )
         for _ in range(n):
             q, v = method(accel, move, q, v, tau, h)
         return q, v
+
+    def _method(self):
+        """Return ``step(accel, move, q, v, tau, h)`` of the current mode."""
+        if not self.steps_exponentially:
+            return self.integrator.step
+        robot = self.robot
+
+        def step(accel, move, q, v, tau, h):
+            return exponential_rk4_step(robot, accel, move, q, v, tau, h)
+
+        return step
 
     def diagnose(self, q, v, tau, dt):
         """Say why a member's step failed, or None if it just diverged.
@@ -125,8 +193,19 @@ class PinocchioPlant:
             return A
 
         n = self.substeps(dt)
+        method = self._method()
+        exponential = self.steps_exponentially
         for _ in range(n):
-            q, v = self.integrator.step(accel, self._move, q, v, tau, dt / n)
+            finite = np.isfinite(q).all() and np.isfinite(v).all()
+            if exponential and finite:
+                # The step's linearisation factors M(q) (Cholesky).
+                rates = linearisation(robot, q, v).rates
+                found.extend([True] if np.isnan(rates).any() else [])
+            if found:
+                return (
+                    "the plant's mass matrix stopped being positive definite"
+                )
+            q, v = method(accel, self._move, q, v, tau, dt / n)
             if found:
                 return (
                     "the plant's mass matrix stopped being positive definite"
@@ -134,10 +213,11 @@ class PinocchioPlant:
         return None
 
     def __repr__(self) -> str:
-        """Show the robot, substeps and integrator."""
+        """Show the robot, substeps, integrator and dissipation mode."""
         return (
             f"PinocchioPlant({self.robot!r}, substeps={self._substeps}, "
-            f"integrator={self.integrator.name!r})"
+            f"integrator={self.integrator.name!r}, "
+            f"dissipation={self.dissipation!r})"
         )
 
 
@@ -155,3 +235,27 @@ def _check_substeps(substeps) -> int:
             f"(automatic); got substeps={substeps}"
         )
     return int(substeps)
+
+
+#: The ways the plant integrates damping and friction.
+DISSIPATION_MODES = ("implicit", "explicit")
+
+
+def _check_dissipation(mode, integrator) -> str:
+    """Return the dissipation mode, ``None`` resolved for the integrator."""
+    exponential = isinstance(integrator, integrators.RK4)
+    if mode is None:
+        return "implicit" if exponential else "explicit"
+    if mode not in DISSIPATION_MODES:
+        raise SettingError(
+            f"dissipation must be one of "
+            f"{', '.join(map(repr, DISSIPATION_MODES))} or None; got "
+            f"dissipation={mode!r}"
+        )
+    if mode == "implicit" and not exponential:
+        raise SettingError(
+            f"dissipation='implicit' is the exponential RK4 method and "
+            f"needs integrator='rk4'; got integrator={integrator.name!r} "
+            f"(use dissipation='explicit' with it)"
+        )
+    return mode
