@@ -6,8 +6,9 @@ SampledFIDC and ImplicitCTSM (laws that know their torque is held).
 Every class that declares a ``cli_name`` is in
 :mod:`~finite_time_ctrl.controllers.registry`. Real
 conditions wrap any of them (:class:`ControllerWrapper`): sensing
-(:class:`NoisySensors`), delay (:class:`TorqueDelay`) and a torque-rate
-limit (:class:`TorqueRateLimit`).
+(:class:`NoisySensors`), delay (:class:`TorqueDelay`) a torque-rate
+limit (:class:`TorqueRateLimit`), and damping compensated for the held
+torque (:class:`SampledDampingCompensation`).
 """
 
 from ._wrapper import ControllerWrapper
@@ -21,6 +22,7 @@ from .implicit_ctsm import ImplicitCTSM
 from .pid import PID
 from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
+from .sampled_damping import SampledDampingCompensation
 from .sampled_fidc import SampledFIDC
 from .sensing import NoisySensors
 
@@ -35,6 +37,7 @@ __all__ = [
     "InverseDynamicsController",
     "NoisySensors",
     "PID",
+    "SampledDampingCompensation",
     "SampledFIDC",
     "TorqueDelay",
     "TorqueRateLimit",
