@@ -129,8 +129,25 @@ def add_parser(sub) -> None:
         "--substeps",
         type=_substeps,
         default=None,
-        help="RK4 steps per period, an integer >= 1 (default: enough for "
-        "the plant's damping to be integrated stably)",
+        help="RK4 steps per period, an integer >= 1 (default: steps of at "
+        "most 1 ms with --dissipation implicit; with explicit, enough for "
+        "the plant's damping and friction to be integrated stably)",
+    )
+    p.add_argument(
+        "--dissipation",
+        choices=("implicit", "explicit"),
+        default="implicit",
+        help="how the Pinocchio plant integrates damping and friction: "
+        "exponential RK4, exact in their linear part (default), or plain "
+        "RK4 with substeps for stability",
+    )
+    p.add_argument(
+        "--sampled-damping",
+        choices=("auto", "on", "off"),
+        default="auto",
+        help="compensate damping and friction for the held torque "
+        "(SampledDampingCompensation); auto: on for a computed-torque "
+        "law (fidc, idc, ctsm) on a robot with damping or friction",
     )
     p.add_argument(
         "--plant",
@@ -222,6 +239,7 @@ def _rollout_into(out, args):
 
     import numpy as np
 
+    from ..controllers import SampledDampingCompensation
     from ..exceptions import LimitWarning
     from ..plants import PinocchioPlant
     from ..report import metrics_document
@@ -242,7 +260,9 @@ def _rollout_into(out, args):
     center, span = _center_and_span(robot)
     trajectory = _trajectory(args, robot, center, span)
     q_ref0 = trajectory(trajectory.t_start).q
-    controller = _controller(args, robot, q_ref0)
+    controller = _sampled_damping(
+        args, robot, _controller(args, robot, q_ref0)
+    )
     offset = np.minimum(args.initial_offset, 0.25 * span)
     q0 = robot.integrate(q_ref0, offset)
     if args.plant == "mujoco":
@@ -252,15 +272,19 @@ def _rollout_into(out, args):
             robot, substeps=args.substeps or 1, integrator="euler"
         )
     else:
-        plant = PinocchioPlant(robot, substeps=args.substeps)
+        plant = PinocchioPlant(
+            robot, substeps=args.substeps, dissipation=args.dissipation
+        )
     rate = robot.damping_rate(q0)
-    if rate * args.dt > 0.25:
+    compensated = isinstance(controller, SampledDampingCompensation)
+    if rate * args.dt > 0.25 and not compensated:
         print(
             f"ftc track: warning: the URDF damping relaxes joint velocities "
             f"at {rate:.3g} 1/s, faster than the control period dt="
             f"{args.dt:g} s resolves (rate * dt = {rate * args.dt:.2g} > "
-            f"0.25); the held torque cannot compensate it and tracking "
-            f"degrades; try --dt {0.25 / rate:.2g}",
+            f"0.25); a torque computed as if continuous cannot compensate "
+            f"it and tracking degrades; try --sampled-damping on, or --dt "
+            f"{0.25 / rate:.2g}",
             file=sys.stderr,
         )
     with warnings.catch_warnings(record=True) as caught:
@@ -295,6 +319,30 @@ def _rollout_into(out, args):
         ):
             out.add(p.name)
     return robot, name, rollout
+
+
+def _sampled_damping(args, robot, controller):
+    """Wrap the law in SampledDampingCompensation as --sampled-damping says.
+
+    Raises:
+        SettingError: If ``on`` is asked of a law it cannot wrap.
+    """
+    from .._dissipation import has_dissipation
+    from ..controllers import InverseDynamicsController
+    from ..controllers import SampledDampingCompensation as Compensation
+    from ..exceptions import SettingError
+
+    wrappable = type(controller).torques is InverseDynamicsController.torques
+    if args.sampled_damping == "on" and not wrappable:
+        raise SettingError(
+            f"--sampled-damping on needs a computed-torque law (fidc, idc, "
+            f"ctsm); {args.controller} computes its own torque: use "
+            f"--sampled-damping off"
+        )
+    on = args.sampled_damping == "on" or (
+        args.sampled_damping == "auto" and wrappable and has_dissipation(robot)
+    )
+    return Compensation(controller, dt=args.dt) if on else controller
 
 
 def _check_numbers(args) -> None:
