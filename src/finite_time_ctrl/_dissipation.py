@@ -17,7 +17,7 @@ D_{\text{eff}}`, which is similar to the symmetric positive semi-definite
 for any scalar function :math:`f`, the eigenvalues :math:`\lambda \ge 0`
 being the relaxation rates. The exponential plant and the sampled damping
 compensation both evaluate the :math:`\varphi`-functions of exponential
-integrators (Hochbruck and Ostermann 2010, Acta Numerica 19, Eq. (2.10)),
+integrators (Hochbruck and Ostermann 2010, [HochbruckOstermann2010]_),
 
 .. math:: \varphi_0(z) = e^z, \qquad
           \varphi_{k+1}(z) = \frac{\varphi_k(z) - 1/k!}{z},

@@ -55,7 +55,8 @@ def test_a_held_torque_on_a_damped_joint_follows_the_closed_form(lam_h):
     h = 1e-3  # [s]
     d = lam_h * INERTIA / h  # [N m s/rad]
     robot = _one_joint(d)
-    plant = ftc.PinocchioPlant(robot, substeps=1)
+    plant = ftc.PinocchioPlant(robot, substeps=1, dissipation="implicit")
+    assert plant.steps_exponentially(h)
     q, v = np.array([[0.3]]), np.array([[-2.0]])
     tau = np.array([[1.5]])  # [N m]
     for k in range(1, 51):
@@ -112,10 +113,20 @@ def test_the_exponential_plant_has_order_four_under_stiff_damping(paper_arm):
     assert np.abs(exact - explicit).max() <= 10 * 2.4e-4 * errors[-1]
 
 
-def test_a_dissipation_free_robot_takes_the_explicit_rk4_steps(paper_arm):
-    """No damping, no friction: the default plant's numbers are RK4's."""
-    assert paper_arm.dissipation_rate() == 0.0
+@pytest.mark.parametrize("damping", [0.0, 0.05])
+def test_the_default_plant_takes_rk4_steps_where_they_are_accurate(
+    paper_arm, damping
+):
+    """No dissipation, or h * rate <= 0.25: the default's numbers are RK4's.
+
+    The paper's arm without damping, and with damping relaxing at 0.057
+    1/s (h * rate = 6e-5 at 1 ms); both "auto" (the default) and, without
+    damping, "implicit" take the explicit steps, bit for bit.
+    """
+    paper_arm.damping = [damping, damping]
+    assert paper_arm.dissipation_rate() * 1e-3 <= 0.25
     ctrl = paper_controllers(paper_arm)["FIDC"]
+    modes = ["auto", "explicit"] + (["implicit"] if damping == 0.0 else [])
     runs = [
         ftc.simulate(
             ftc.PinocchioPlant(paper_arm, dissipation=mode),
@@ -125,19 +136,30 @@ def test_a_dissipation_free_robot_takes_the_explicit_rk4_steps(paper_arm):
             t_final=0.2,
             dt=1e-3,
         )
-        for mode in ("implicit", "explicit")
+        for mode in modes
     ]
-    assert ftc.PinocchioPlant(paper_arm).dissipation == "implicit"
-    assert not ftc.PinocchioPlant(paper_arm).steps_exponentially
-    np.testing.assert_array_equal(runs[0].q, runs[1].q)
-    np.testing.assert_array_equal(runs[0].v, runs[1].v)
+    assert ftc.PinocchioPlant(paper_arm).dissipation == "auto"
+    assert not ftc.PinocchioPlant(paper_arm).steps_exponentially(1e-3)
+    for other in runs[1:]:
+        np.testing.assert_array_equal(runs[0].q, other.q)
+        np.testing.assert_array_equal(runs[0].v, other.v)
+
+
+def test_auto_steps_exponentially_above_a_quarter():
+    """h * rate > 0.25: the stiff arms; z1 at 1 ms has h * rate = 346."""
+    z1 = ftc.load_robot("z1")
+    plant = ftc.PinocchioPlant(z1)
+    assert plant.steps_exponentially(1e-3) and plant.substeps(1e-3) == 1
+    explicit = ftc.PinocchioPlant(z1, dissipation="explicit")
+    assert not explicit.steps_exponentially(1e-3)
+    assert explicit.substeps(1e-3) == 173
 
 
 def test_a_batch_member_steps_as_it_does_alone(paper_arm, rng):
     """The exponential step is row by row: a batch is its members."""
     paper_arm.damping = [5.0, 2.0]
     paper_arm.coulomb_friction = [0.5, 0.3]
-    plant = ftc.PinocchioPlant(paper_arm)
+    plant = ftc.PinocchioPlant(paper_arm, dissipation="implicit")
     q = rng.standard_normal((4, 2))
     v = 0.02 * rng.standard_normal((4, 2))
     tau = rng.standard_normal((4, 2))

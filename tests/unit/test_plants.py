@@ -135,8 +135,9 @@ def test_implicit_substeps_come_from_accuracy_not_the_damping():
 
     model = pin.buildSampleModelManipulator()
     for d in (50.0, 1e12):
-        plant = ftc.PinocchioPlant(ftc.Robot(model, damping=np.full(6, d)))
-        assert plant.dissipation == "implicit"
+        robot = ftc.Robot(model, damping=np.full(6, d))
+        plant = ftc.PinocchioPlant(robot, dissipation="implicit")
+        assert plant.steps_exponentially(EXPONENTIAL_STEP)
         assert plant.substeps(EXPONENTIAL_STEP) == 1
         assert plant.substeps(3 * EXPONENTIAL_STEP) == 3
         assert plant.substeps(3.5 * EXPONENTIAL_STEP) == 4
@@ -150,8 +151,10 @@ def test_the_dissipation_mode_is_checked_and_shown():
     assert ftc.PinocchioPlant(robot, integrator="euler").dissipation == (
         "explicit"
     )
-    assert "dissipation='implicit'" in repr(ftc.PinocchioPlant(robot))
-    with pytest.raises(ftc.SettingError, match="'implicit', 'explicit'"):
+    assert "dissipation='auto'" in repr(ftc.PinocchioPlant(robot))
+    with pytest.raises(
+        ftc.SettingError, match="'auto', 'implicit', 'explicit'"
+    ):
         ftc.PinocchioPlant(robot, dissipation="exact")
     with pytest.raises(ftc.SettingError, match="needs integrator='rk4'"):
         ftc.PinocchioPlant(

@@ -130,16 +130,17 @@ def add_parser(sub) -> None:
         type=_substeps,
         default=None,
         help="RK4 steps per period, an integer >= 1 (default: steps of at "
-        "most 1 ms with --dissipation implicit; with explicit, enough for "
-        "the plant's damping and friction to be integrated stably)",
+        "most 1 ms where the plant steps exponentially; otherwise enough "
+        "for its damping and friction to be integrated stably)",
     )
     p.add_argument(
         "--dissipation",
-        choices=("implicit", "explicit"),
-        default="implicit",
+        choices=("auto", "implicit", "explicit"),
+        default="auto",
         help="how the Pinocchio plant integrates damping and friction: "
-        "exponential RK4, exact in their linear part (default), or plain "
-        "RK4 with substeps for stability",
+        "exponential RK4, exact in their linear part (implicit), plain RK4 "
+        "with substeps for stability (explicit), or exponential only where "
+        "h * rate > 0.25 (auto, the default)",
     )
     p.add_argument(
         "--sampled-damping",

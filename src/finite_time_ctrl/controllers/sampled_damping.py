@@ -59,9 +59,8 @@ class SampledDampingCompensation(ControllerWrapper):
     (``docs/real_robots.md``): the final error grows by orders of magnitude
     with the damping 1 % off, and the loop diverges at 5 % off. Beyond
     [SuZheng2011]_, whose plant has no damping; the exact discretization
-    of the linear part is the zero-order-hold discretization of a linear
-    system (Franklin, Powell and Workman, *Digital Control of Dynamic
-    Systems*, 3rd ed., Sect. 4.3).
+    of the linear part is the zero-order-hold equivalent of a linear
+    system ([FranklinPowell1998]_).
 
     Args:
         inner: The wrapped law, an :class:`InverseDynamicsController`

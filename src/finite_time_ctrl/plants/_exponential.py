@@ -13,8 +13,8 @@ with :math:`a` the forward dynamics (damping and friction included) and
 at the start of the step (see :mod:`finite_time_ctrl._dissipation`): the
 damping exactly, the friction by its local slope. The linear part is
 integrated exactly and the rest by the fourth-order exponential
-Runge–Kutta method of Cox and Matthews (2002, J. Comput. Phys. 176,
-Eq. (26)–(29), "ETDRK4"). Its functions of :math:`h\mathcal L` are, block
+Runge–Kutta method of Cox and Matthews, "ETDRK4" ([CoxMatthews2002]_,
+Eqs. (26)–(29)). Its functions of :math:`h\mathcal L` are, block
 by block,
 
 .. math:: \varphi_k(\tau\mathcal L) = \begin{pmatrix} I/k! &
@@ -29,14 +29,16 @@ only, at :math:`\tau = h/2` and :math:`h`. Properties:
   (:math:`N` is then constant): a velocity relaxing at :math:`\lambda h \gg
   1` reaches its terminal value, and the position its exact integral, in
   one step of any length. There is no stability bound on :math:`h\lambda`.
-- **Order 4** in :math:`h` for smooth problems (Cox and Matthews 2002;
-  Hochbruck and Ostermann 2010, Acta Numerica 19, Sect. 2.3, on the stiff
-  order): with :math:`A = 0` its weights are those of classical RK4.
+- **Order 4** in :math:`h` for smooth problems ([CoxMatthews2002]_;
+  [HochbruckOstermann2010]_ on the order under stiffness): with
+  :math:`A = 0` its weights are those of classical RK4. A test fits 4 on
+  the paper's arm with damping at :math:`h\lambda` up to 4.6.
 - **Friction.** The tanh model's slope changes by orders of magnitude
   across :math:`|\dot q| \approx v_s`; linearised at the start of each
   step, a velocity that enters that band within a step is integrated
-  there with the slope of the step's start. The plant's accuracy at a
-  velocity reversal is measured in ``docs/real_robots.md``.
+  there with the slope of the step's start, and the order falls to about
+  1 where velocities cross the band. The plant's accuracy on the stiff
+  arms is measured in ``docs/real_robots.md``.
 
 Configurations move on the joints' Lie groups by ``move(q, dq)`` from the
 start of the step, each stage's tangent vector summed as in

@@ -23,6 +23,11 @@ MAX_SUBSTEPS = 10_000
 #: within 1e-10 rad of a converged explicit rollout.
 EXPONENTIAL_STEP = 1e-3
 
+#: Largest ``h * rate`` at which the ``"auto"`` mode takes explicit RK4
+#: steps: there RK4's relative error on the fastest dissipation mode is
+#: below 0.25^5 / 120 = 8e-6 per step. Above it, exponential RK4.
+AUTO_EXPONENTIAL = 0.25
+
 #: Fraction of the integrator's real stability bound the automatic
 #: substeps keep ``h * rate`` under (RK4: 0.72 * 2.78 = 2).
 _STABILITY_MARGIN = 0.72
@@ -38,24 +43,30 @@ class PinocchioPlant:
     ``integrate``) where nq != nv.
 
     Damping and Coulomb friction (``dissipation``) are integrated in one of
-    two ways:
+    two ways, chosen per mode:
 
-    - ``"implicit"`` (the default with RK4): exponential RK4 (Cox and
-      Matthews 2002, "ETDRK4"; see
-      :mod:`finite_time_ctrl.plants._exponential`), which integrates the
+    - exponential RK4 ([CoxMatthews2002]_, "ETDRK4"; module
+      ``finite_time_ctrl.plants._exponential``), which integrates the
       dissipation linearised at the start of each step exactly (the damping
       exactly, the friction by its local slope) and the rest to order 4.
-      It has no stability bound on the relaxation rates, so the automatic
+      It has no stability bound on the relaxation rates, so its automatic
       substeps come from accuracy alone: steps of at most
-      ``EXPONENTIAL_STEP`` = 1 ms. On a robot with neither damping nor
-      friction the plant takes the integrator's explicit RK4 steps, the
-      same numbers as ``"explicit"``.
-    - ``"explicit"``: the integrator's own steps, the dissipation evaluated
-      like every other force. ``substeps=None`` then picks the fewest for
-      which the fastest dissipation mode (rate
+      ``EXPONENTIAL_STEP`` = 1 ms, whatever the damping;
+    - explicit: the integrator's own steps, the dissipation evaluated like
+      every other force; ``substeps=None`` picks the fewest for which the
+      fastest dissipation mode (rate
       :meth:`~finite_time_ctrl.Robot.dissipation_rate`) stays within the
       integrator's stability interval with a margin, ``h * rate <= 0.72 *
       bound`` (2 for RK4): 373 substeps per 1 ms period on xarm7.
+
+    The modes: ``"explicit"`` always explicit; ``"implicit"`` exponential on
+    any robot with damping or friction; ``"auto"`` (the default with RK4)
+    exponential where ``h * rate > AUTO_EXPONENTIAL`` = 0.25, explicit below
+    it, where explicit RK4 is accurate to 8e-6 per step on the fastest mode
+    and cheaper. A robot with neither damping nor friction takes explicit
+    RK4 steps in every mode, the same numbers; so does ``"auto"`` on a
+    mildly damped robot (panda, baxter at 1 ms).
+    :meth:`steps_exponentially` says which a period takes.
 
     Args:
         robot: The simulated robot.
@@ -63,16 +74,16 @@ class PinocchioPlant:
             ``None`` for the automatic count above.
         integrator: ``"rk4"``, ``"midpoint"``, ``"euler"`` or an
             :class:`~finite_time_ctrl.integrators.Integrator`.
-        dissipation: ``"implicit"``, ``"explicit"``, or ``None``:
-            ``"implicit"`` with RK4, ``"explicit"`` with any other
-            integrator (the exponential method is RK4's). Read back as
-            :attr:`dissipation`.
+        dissipation: ``"auto"``, ``"implicit"``, ``"explicit"``, or
+            ``None``: ``"auto"`` with RK4, ``"explicit"`` with any other
+            integrator (the exponential method is RK4's). Read back as the
+            attribute ``dissipation``.
 
     Raises:
         TypeError: If ``robot`` is not a Robot.
         SettingError: If ``substeps`` is not an integer in
             [1, MAX_SUBSTEPS], the integrator is unknown, or
-            ``dissipation`` is not a mode (or ``"implicit"`` with an
+            ``dissipation`` is not a mode (or not ``"explicit"`` with an
             integrator other than RK4).
     """
 
@@ -109,15 +120,30 @@ class PinocchioPlant:
         """Size of the velocity."""
         return self.robot.nv
 
-    @property
-    def steps_exponentially(self) -> bool:
-        """Whether :meth:`step` takes exponential RK4 steps now.
+    def steps_exponentially(self, dt: float) -> bool:
+        """Whether :meth:`step` takes exponential RK4 steps at period ``dt``.
 
-        True in the ``"implicit"`` mode on a robot with damping or
-        friction; otherwise the plant takes the integrator's explicit
-        steps (on a dissipation-free robot both modes are that).
+        Never in the ``"explicit"`` mode or on a robot with neither damping
+        nor friction; always otherwise in the ``"implicit"`` mode; in the
+        ``"auto"`` mode where the step ``h`` has ``h * rate`` above
+        ``AUTO_EXPONENTIAL`` = 0.25 (rate:
+        :meth:`~finite_time_ctrl.Robot.dissipation_rate`).
+
+        Args:
+            dt: The control period [s].
         """
-        return self.dissipation == "implicit" and has_dissipation(self.robot)
+        if self.dissipation == "explicit" or not has_dissipation(self.robot):
+            return False
+        if self.dissipation == "implicit":
+            return True
+        return self._dissipation_rate() * dt / self.substeps(dt) > (
+            AUTO_EXPONENTIAL
+        )
+
+    def _dissipation_rate(self) -> float:
+        if self._rate is None:
+            self._rate = self.robot.dissipation_rate()
+        return self._rate
 
     def substeps(self, dt: float) -> int:
         """Return the integrator steps per control period ``dt`` [s].
@@ -127,7 +153,12 @@ class PinocchioPlant:
         """
         if self._substeps is not None:
             return self._substeps
-        if self.steps_exponentially:
+        exponential = self.dissipation != "explicit" and has_dissipation(
+            self.robot
+        )
+        if exponential and self.dissipation == "auto":
+            exponential = self._dissipation_rate() * dt > AUTO_EXPONENTIAL
+        if exponential:
             # The factor forgives the round-off of dt = k * EXPONENTIAL_STEP.
             n = max(1, math.ceil(dt / EXPONENTIAL_STEP * (1.0 - 1e-12)))
             if n > MAX_SUBSTEPS:
@@ -159,15 +190,15 @@ class PinocchioPlant:
         accel, move, method = (
             self.robot._forward_dynamics,
             self._move,
-            self._method(),
+            self._method(dt),
         )
         for _ in range(n):
             q, v = method(accel, move, q, v, tau, h)
         return q, v
 
-    def _method(self):
-        """Return ``step(accel, move, q, v, tau, h)`` of the current mode."""
-        if not self.steps_exponentially:
+    def _method(self, dt):
+        """Return ``step(accel, move, q, v, tau, h)`` for the period dt."""
+        if not self.steps_exponentially(dt):
             return self.integrator.step
         robot = self.robot
 
@@ -193,8 +224,8 @@ class PinocchioPlant:
             return A
 
         n = self.substeps(dt)
-        method = self._method()
-        exponential = self.steps_exponentially
+        method = self._method(dt)
+        exponential = self.steps_exponentially(dt)
         for _ in range(n):
             finite = np.isfinite(q).all() and np.isfinite(v).all()
             if exponential and finite:
@@ -238,24 +269,24 @@ def _check_substeps(substeps) -> int:
 
 
 #: The ways the plant integrates damping and friction.
-DISSIPATION_MODES = ("implicit", "explicit")
+DISSIPATION_MODES = ("auto", "implicit", "explicit")
 
 
 def _check_dissipation(mode, integrator) -> str:
     """Return the dissipation mode, ``None`` resolved for the integrator."""
     exponential = isinstance(integrator, integrators.RK4)
     if mode is None:
-        return "implicit" if exponential else "explicit"
+        return "auto" if exponential else "explicit"
     if mode not in DISSIPATION_MODES:
         raise SettingError(
             f"dissipation must be one of "
             f"{', '.join(map(repr, DISSIPATION_MODES))} or None; got "
             f"dissipation={mode!r}"
         )
-    if mode == "implicit" and not exponential:
+    if mode != "explicit" and not exponential:
         raise SettingError(
-            f"dissipation='implicit' is the exponential RK4 method and "
-            f"needs integrator='rk4'; got integrator={integrator.name!r} "
-            f"(use dissipation='explicit' with it)"
+            f"dissipation={mode!r} steps by exponential RK4 and needs "
+            f"integrator='rk4'; got integrator={integrator.name!r} (use "
+            f"dissipation='explicit' with it)"
         )
     return mode
