@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import finite_time_ctrl as ftc
+from finite_time_ctrl.controllers import SampledDampingCompensation
 from finite_time_ctrl.registry import ERD_ARMS, erd_robots_dir, known_robots
 from finite_time_ctrl.trajectories import Sinusoid
 
@@ -86,29 +87,32 @@ def test_dynamics_equal_pinocchio_called_directly(name, rng):
 
 
 def _floor_error(robot, dt):
-    """Max |e| over the last 0.1 s of 1 s of FIDC tracking at period dt."""
+    """Max |e| over the last 0.1 s of 1 s of FIDC tracking at period dt.
+
+    FIDC is wrapped in SampledDampingCompensation, which is the plain law
+    on an arm without damping or friction.
+    """
     center = robot.neutral()
     traj = Sinusoid(robot, 0.3, 2.0, center=center)
     q0 = robot.integrate(center, np.full(robot.nv, 0.1))
     fidc = ftc.FIDC(robot, Kp=50.0, Kd=25.0, a1=0.5)
-    rollout = ftc.simulate(robot, fidc, traj, q0, t_final=1.0, dt=dt)
+    law = SampledDampingCompensation(fidc, dt=dt)
+    rollout = ftc.simulate(robot, law, traj, q0, t_final=1.0, dt=dt)
     assert rollout.success
     return np.abs(rollout.e[-int(round(0.1 / dt)) :]).max()
 
 
 @pytest.mark.parametrize("name", ["paper_2dof", *ARMS])
 def test_fidc_tracks_every_arm_down_to_the_sampling_floor(name):
+    """At 1 ms, URDF damping and friction as given (issue 11, item 3).
+
+    xarm7, z1 and talos_arm relax velocities at up to 1.5e4 1/s (damping)
+    and 7.5e5 1/s (friction at rest); with the torque compensated for the
+    hold, what is left at 1 ms is the sampling floor, as on the arms
+    without damping (measured 7e-8 to 1.4e-7 rad on those three).
+    """
     robot = ftc.load_robot(name)
-    # The sampling floor of the viscous model: the URDF's Coulomb friction
-    # (xarm7, z1, talos_arm) sticks the joints at velocity reversals, a
-    # separate real condition (tests/unit/test_friction_armature.py).
-    robot.coulomb_friction = 0.0
-    # The period must resolve the URDF damping's fastest relaxation
-    # (rate * dt <= 0.25), else the torque held over a period cannot
-    # compensate D v; xarm7's Gazebo damping needs dt ~ 16 us.
     dt = 1e-3
-    while robot.damping_rate() * dt > 0.25:
-        dt /= 2
     e_dt, e_half = _floor_error(robot, dt), _floor_error(robot, dt / 2)
     # From a 0.1 rad offset, FIDC settles in finite time (well under the
     # 0.9 s before the window for Kp=50, Kd=25, a1=0.5); what is left is
@@ -117,5 +121,5 @@ def test_fidc_tracks_every_arm_down_to_the_sampling_floor(name):
     # ... and a floor of sampling: halving dt at least halves it (the
     # homogeneous floor scales as a power of dt above 1; a model error, a
     # wrong damping or Coriolis term, would leave a floor independent of
-    # dt). Observed ratios are 3.2 to 16.
+    # dt). Observed ratios are 2.9 (xarm7) to 16.
     assert e_half < 0.5 * e_dt
