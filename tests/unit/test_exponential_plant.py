@@ -168,3 +168,32 @@ def test_a_batch_member_steps_as_it_does_alone(paper_arm, rng):
         qi, vi = plant.step(q[i : i + 1], v[i : i + 1], tau[i : i + 1], 1e-3)
         np.testing.assert_array_equal(qb[i], qi[0])
         np.testing.assert_array_equal(vb[i], vi[0])
+
+
+def test_a_mass_matrix_that_stops_being_positive_definite_is_named(
+    paper_arm, monkeypatch
+):
+    """The exponential step factors M(q): its failure has its message."""
+    paper_arm.damping = [500.0, 500.0]  # [N m s/rad]
+    assert ftc.PinocchioPlant(paper_arm).steps_exponentially(1e-3)
+    ctrl = paper_controllers(paper_arm)["IDC"]
+    original = pin.crba
+    calls = []
+
+    def crba(model, data, q):
+        calls.append(1)
+        M = original(model, data, q)
+        return -M if len(calls) > 5 else M
+
+    monkeypatch.setattr(pin, "crba", crba)
+    ro = ftc.simulate(
+        paper_arm,
+        ctrl,
+        PaperTrajectory(),
+        Q0,
+        t_final=0.05,
+        dt=1e-3,
+        throw=False,
+    )
+    assert ro.status == -1
+    assert "mass matrix stopped being positive definite" in ro.message
