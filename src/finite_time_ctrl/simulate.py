@@ -370,6 +370,16 @@ def _simulate(
             if isinstance(plant, PinocchioPlant)
             else None
         ),
+        # How the damping and friction were integrated: the mode asked for
+        # and whether the periods were stepped exponentially.
+        "dissipation": (
+            {
+                "mode": plant.dissipation,
+                "exponential": plant.steps_exponentially(dt),
+            }
+            if isinstance(plant, PinocchioPlant)
+            else None
+        ),
         "saturate": bool(saturate),
         "record_every": record_every,
         "plant": repr(plant) if plant_robot is None else plant_robot.name,
