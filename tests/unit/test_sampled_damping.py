@@ -204,3 +204,50 @@ def test_the_compensation_needs_the_damping_it_compensates():
     under = _z1_rollout(damping_scale=0.95)
     assert under.success
     assert np.abs(under.e[-1]).max() > 1e-2
+
+
+def test_on_the_reference_the_model_advances_as_the_reference_does(
+    paper_arm,
+):
+    """e_k = 0 on the shifted reference: one period of the model moves
+    q by T v_d + T^2 a_d / 2, as the reference does, and v by T a_d.
+
+    Heavy damping (lambda T up to 3.6): the joint reaches its new velocity
+    early in the period, and the position would gain T^2 (beta - 1/2) a_d
+    without the reference velocity's shift. beta(TA) = phi_2 phi_1^-1 is
+    computed here from the exponential of the augmented matrix
+    [[-TA, I, 0], [0, 0, I], [0, 0, 0]], whose first block row is
+    (e^-TA, phi_1(-TA), phi_2(-TA)) (Hochbruck and Ostermann 2010),
+    independently of the library. Round-off only: 1e-9 of the motion.
+    """
+    paper_arm.damping = [30000.0, 1000.0]  # [N m s/rad]
+    law = _fidc(paper_arm)
+    wrapped = SampledDampingCompensation(law, dt=T)
+    q = np.array([0.3, -0.8])
+    v_d, a_d = np.array([0.7, -0.4]), np.array([3.0, 5.0])
+    M = paper_arm.mass_matrix(q)
+    A = np.linalg.solve(M, np.diag(paper_arm.damping))
+    assert np.linalg.eigvals(A).real.max() * T > 3.0
+    n = 2
+    X = np.zeros((3 * n, 3 * n))
+    X[:n, :n], X[:n, n : 2 * n] = -T * A, np.eye(n)
+    X[n : 2 * n, 2 * n :] = np.eye(n)
+    E = _expm(X)
+    phi1, phi2 = E[:n, n : 2 * n], E[:n, 2 * n :]
+    beta = phi2 @ np.linalg.inv(phi1)
+    v = v_d - T * (beta @ a_d - 0.5 * a_d)  # on the shifted reference
+    tau = wrapped.torque(q, v, q, v_d, a_d)
+    # The model over the period: z = (q - q_k, v - v_k, 1).
+    b = np.linalg.solve(M, tau - paper_arm.inverse_dynamics(q, v, 0 * v))
+    Z = np.zeros((2 * n + 1, 2 * n + 1))
+    Z[:n, n : 2 * n], Z[:n, -1] = np.eye(n), v
+    Z[n : 2 * n, n : 2 * n], Z[n : 2 * n, -1] = -A, b
+    z = _expm(T * Z)[:, -1]
+    motion = T * np.abs(v_d).max()
+    np.testing.assert_allclose(
+        z[:n], T * v_d + 0.5 * T**2 * a_d, rtol=0, atol=1e-9 * motion
+    )
+    # The velocity gains T a_d: it stays on the shifted reference.
+    np.testing.assert_allclose(
+        z[n : 2 * n], T * a_d, rtol=0, atol=1e-9 * motion / T
+    )
