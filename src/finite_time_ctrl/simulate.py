@@ -339,7 +339,7 @@ def _simulate(
         )
     # The one place that decides which loop runs: the engine's, when it
     # knows every part of the rollout, else NumPy's.
-    plan = choose_engine(plant, controllers, engine)
+    plan = choose_engine(plant, controllers, dt, engine)
     if n_threads is None:
         n_threads = usable_cores() if plan is not None else 1
     n_threads = min(int(n_threads), n, usable_cores())
@@ -410,6 +410,16 @@ def _simulate(
         ),
         "integrator": (
             plant.integrator.name
+            if isinstance(plant, PinocchioPlant)
+            else None
+        ),
+        # How the damping and friction were integrated: the mode asked for
+        # and whether the periods were stepped exponentially.
+        "dissipation": (
+            {
+                "mode": plant.dissipation,
+                "exponential": plant.steps_exponentially(dt),
+            }
             if isinstance(plant, PinocchioPlant)
             else None
         ),

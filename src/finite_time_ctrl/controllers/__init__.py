@@ -7,8 +7,9 @@ Every class that declares a ``cli_name`` is in
 :mod:`~finite_time_ctrl.controllers.registry`. Real
 conditions wrap any of them (:class:`ControllerWrapper`): sensing
 (:class:`NoisySensors`), delay (:class:`TorqueDelay`,
-:class:`MeasurementDelay`), a torque-rate limit (:class:`TorqueRateLimit`)
-and time-varying torque disturbances (:class:`TorqueDisturbance`).
+:class:`MeasurementDelay`), a torque-rate limit (:class:`TorqueRateLimit`),
+time-varying torque disturbances (:class:`TorqueDisturbance`), and damping
+compensated for the held torque (:class:`SampledDampingCompensation`).
 """
 
 from ._wrapper import ControllerWrapper
@@ -24,6 +25,7 @@ from .measurement_delay import MeasurementDelay
 from .pid import PID
 from .rate_limited import TorqueRateLimit
 from .registry import controller_class, registered
+from .sampled_damping import SampledDampingCompensation
 from .sampled_fidc import SampledFIDC
 from .sensing import NoisySensors
 
@@ -39,6 +41,7 @@ __all__ = [
     "MeasurementDelay",
     "NoisySensors",
     "PID",
+    "SampledDampingCompensation",
     "SampledFIDC",
     "TorqueDelay",
     "TorqueDisturbance",

@@ -2,9 +2,10 @@
 
 A rollout runs on the engine when its plant is a
 :class:`~finite_time_ctrl.plants.PinocchioPlant` with one of the built-in
-integrators (RK4, midpoint, semi-implicit Euler) and explicit
-dissipation, and every member's controller is of a built-in class with a
-C++ twin (the class itself declares ``_engine_law``, so a subclass that
+integrators (RK4, midpoint, semi-implicit Euler) taking explicit steps
+(not the exponential RK4 of stiff damping,
+:meth:`~finite_time_ctrl.plants.PinocchioPlant.steps_exponentially`),
+and every member's controller is of a built-in class with a C++ twin (the class itself declares ``_engine_law``, so a subclass that
 may override the law does not inherit it), on one nominal robot.
 Anything else (a user's own controller, a wrapper such as NoisySensors,
 another plant or integrator) runs on NumPy.
@@ -73,8 +74,12 @@ def single_state_law(controller):
     return handle, core().Law(handle, law, gains(controller)).into
 
 
-def why_not(plant, controllers) -> str | None:
-    """Return why the engine cannot run this rollout, or None if it can."""
+def why_not(plant, controllers, dt) -> str | None:
+    """Return why the engine cannot run this rollout at period ``dt``.
+
+    Returns:
+        The reason, or None if the engine can run it.
+    """
     if type(plant) is not PinocchioPlant:
         return f"the plant is a {type(plant).__name__}, not a PinocchioPlant"
     if type(plant.integrator) not in INTEGRATORS:
@@ -82,13 +87,12 @@ def why_not(plant, controllers) -> str | None:
             f"the plant integrates with {plant.integrator!r}; the engine "
             f"has {', '.join(cls.name for cls in INTEGRATORS)}"
         )
-    if getattr(plant, "dissipation", "explicit") != "explicit":
-        robot = plant.robot
-        if robot._has_damping or robot._has_coulomb:
-            return (
-                f"the plant integrates dissipation {plant.dissipation}; the "
-                f"engine has the explicit RK4 path"
-            )
+    if plant.steps_exponentially(dt):
+        return (
+            "the plant integrates its stiff damping and friction with "
+            "exponential RK4 (dissipation="
+            f"{plant.dissipation!r}); the engine has the explicit steps"
+        )
     robot = controllers[0].robot
     for c in {id(c): c for c in controllers}.values():
         if engine_law(c) is None:
@@ -107,8 +111,8 @@ def why_unavailable_text() -> str:
     return f"the engine is not available: {why_unavailable()}"
 
 
-def choose(plant, controllers, engine="auto"):
-    """Return the engine's Plan for this rollout, or None for NumPy.
+def choose(plant, controllers, dt, engine="auto"):
+    """Return the engine's Plan for this rollout at ``dt``, or None (NumPy).
 
     Raises:
         SettingError: If ``engine="cpp"`` and the engine cannot run it.
@@ -116,7 +120,7 @@ def choose(plant, controllers, engine="auto"):
     wanted = mode(engine)
     if wanted == "numpy":
         return None
-    reason = why_not(plant, controllers)
+    reason = why_not(plant, controllers, dt)
     if reason is None:
         from ._loop import Plan
 

@@ -58,7 +58,23 @@ def assert_same(x, y):
         np.testing.assert_array_equal(x.saturated, y.saturated)
 
 
+def explicit(robot, substeps=None, integrator="rk4"):
+    """The plant with its dissipation in the integrator's explicit steps.
+
+    The engine takes those; stiff damping on the default plant is
+    integrated by exponential RK4, which runs on NumPy
+    (test_stiff_dissipation_runs_on_numpy).
+    """
+    return ftc.PinocchioPlant(
+        robot, substeps, integrator=integrator, dissipation="explicit"
+    )
+
+
 def both(plant, controller, trajectory, q0, **kw):
+    if isinstance(plant, ftc.Robot):
+        plant = explicit(
+            plant, kw.pop("substeps", None), kw.pop("integrator", "rk4")
+        )
     return (
         ftc.simulate(plant, controller, trajectory, q0, engine="cpp", **kw),
         ftc.simulate(plant, controller, trajectory, q0, engine="numpy", **kw),
@@ -335,3 +351,30 @@ def test_chunk_boundaries_do_not_show(robots, monkeypatch):
     )
     for x, y in zip(cpp, numpy):
         assert_same(x, y)
+
+
+def test_stiff_dissipation_runs_on_numpy(robots):
+    """The default plant steps stiff damping exponentially: NumPy's."""
+    robot = robots["damped"]
+    q0 = start(robot)
+    plant = ftc.PinocchioPlant(robot)
+    assert plant.steps_exponentially(1e-3)
+    ro = ftc.simulate(
+        plant,
+        law("fidc", robot, q0),
+        Sinusoid(robot, amplitude=0.3, frequency=2.0),
+        q0,
+        t_final=0.01,
+        dt=1e-3,
+    )
+    assert ro.engine == "numpy"
+    with pytest.raises(ftc.SettingError, match="exponential RK4"):
+        ftc.simulate(
+            plant,
+            law("fidc", robot, q0),
+            Sinusoid(robot, amplitude=0.3, frequency=2.0),
+            q0,
+            t_final=0.01,
+            dt=1e-3,
+            engine="cpp",
+        )
