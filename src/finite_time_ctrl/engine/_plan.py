@@ -5,8 +5,9 @@ A rollout runs on the engine when its plant is a
 integrators (RK4, midpoint, semi-implicit Euler) taking explicit steps
 (not the exponential RK4 of stiff damping,
 :meth:`~finite_time_ctrl.plants.PinocchioPlant.steps_exponentially`),
-and every member's controller is of a built-in class with a C++ twin (the class itself declares ``_engine_law``, so a subclass that
-may override the law does not inherit it), on one nominal robot.
+and every member's controller is of a built-in class with a C++ twin
+(the class itself declares ``_engine_law``, so a subclass that may
+override the law does not inherit it), on one nominal robot.
 Anything else (a user's own controller, a wrapper such as NoisySensors,
 another plant or integrator) runs on NumPy.
 """
