@@ -81,23 +81,13 @@ def load(name: str) -> Case:
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     finite = np.isfinite(lo) & np.isfinite(hi) & (hi - lo < 1e3)
     offset = np.where(finite, 0.5 * (lo + hi), pin.neutral(model))
-    traj = _OffsetTrajectory(
-        offset, np.linspace(0.6, 0.3, n), np.linspace(2.0, 3.0, n)
+    traj = PaperTrajectory(
+        amplitude=np.linspace(0.6, 0.3, n),
+        frequency=np.linspace(2.0, 3.0, n),
+        center=offset,
     )
     q0 = offset + np.linspace(0.3, -0.3, n)
     return Case(name, robot, traj, q0, path)
-
-
-class _OffsetTrajectory(PaperTrajectory):
-    """Eq. (16) about a fixed configuration ``offset``."""
-
-    def __init__(self, offset, amplitude, frequency):
-        super().__init__(amplitude=amplitude, frequency=frequency)
-        self.offset = np.asarray(offset, dtype=float)
-
-    def _evaluate(self, t):
-        q, v, a = super()._evaluate(t)
-        return q + self.offset, v, a
 
 
 def paper_gains(robot: ftc.Robot) -> dict:

@@ -94,9 +94,8 @@ struct Dynamics {
   }
 
  private:
-  // M a = t - nle(q, v), M from CRBA made symmetric (as pin.crba returns
-  // it to Python), solved as robot._solve_spd does: closed form for
-  // nv <= 2, a Cholesky factorisation otherwise.
+  // M a = t - nle(q, v), M from CRBA, solved as robot._solve_spd does:
+  // closed form for nv <= 2, a Cholesky factorisation otherwise.
   bool solve_mimic(Data &data, const Vec &q, const Vec &v, const Vec &t,
                    Vec &a) const;
 };

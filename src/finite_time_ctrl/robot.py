@@ -139,6 +139,7 @@ class Robot:
         self._damping = damping
         self._has_damping = bool(np.any(damping != 0.0))
         self._engine_dynamics = None  # the engine's copy is out of date
+        self._neutral_rate = None  # dissipation_rate() at neutral
 
     @property
     def coulomb_friction(self) -> np.ndarray:
@@ -166,6 +167,7 @@ class Robot:
         self._coulomb = coulomb
         self._has_coulomb = bool(np.any(coulomb != 0.0))
         self._engine_dynamics = None
+        self._neutral_rate = None
 
     @property
     def coulomb_velocity(self) -> float:
@@ -182,6 +184,7 @@ class Robot:
             )
         self._coulomb_velocity = value
         self._engine_dynamics = None
+        self._neutral_rate = None
 
     @property
     def armature(self) -> np.ndarray:
@@ -476,8 +479,13 @@ class Robot:
         """
         if not (self._has_damping or self._has_coulomb):
             return 0.0
+        if q is None and self._neutral_rate is not None:
+            return self._neutral_rate  # kept until damping or friction change
         slope = self.damping + self._coulomb / self._coulomb_velocity
-        return self._relaxation_rate(slope, q)
+        rate = self._relaxation_rate(slope, q)
+        if q is None:
+            self._neutral_rate = rate
+        return rate
 
     def _relaxation_rate(self, D, q) -> float:
         M = self.mass_matrix(self.neutral() if q is None else q)

@@ -73,3 +73,18 @@ def test_outside_the_interval_the_end_point_is_held(t, q):
 def test_inside_the_interval_is_untouched():
     ref = _Ramp()(1.5)
     assert (ref.q[0], ref.v[0], ref.a[0]) == (2.25, 3.0, 2.0)
+
+
+def test_the_paper_trajectory_about_a_center_is_shifted_only():
+    """center moves q_d by q_c and leaves v_d, a_d as in Eq. (16)."""
+    from finite_time_ctrl.trajectories import PaperTrajectory
+
+    t = np.linspace(0.0, 3.0, 31)
+    plain = PaperTrajectory().sample(t)
+    moved = PaperTrajectory(center=[0.5, -0.25]).sample(t)
+    np.testing.assert_allclose(
+        moved.q - plain.q, [[0.5, -0.25]] * 31, atol=1e-15
+    )
+    np.testing.assert_array_equal(moved.v, plain.v)
+    np.testing.assert_array_equal(moved.a, plain.a)
+    assert "center=[0.5, -0.25]" in repr(PaperTrajectory(center=[0.5, -0.25]))

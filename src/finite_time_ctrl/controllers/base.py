@@ -252,6 +252,7 @@ class Controller(metaclass=_FrozenAfterInit):
             return None
         stacked = copy.copy(first)
         stacked.__dict__.pop("_engine", None)  # the first member's gains
+        stacked.__dict__.pop("_repr", None)
         for name in cls.gain_names:
             values = [np.asarray(getattr(c, name)) for c in controllers]
             if all(np.array_equal(values[0], x) for x in values[1:]):
@@ -264,7 +265,15 @@ class Controller(metaclass=_FrozenAfterInit):
         return stacked
 
     def __repr__(self) -> str:
-        """Show the robot and the gains."""
+        """Show the robot and the gains (made once: they cannot change)."""
+        text = self.__dict__.get("_repr")
+        if text is None:
+            text = self._describe()
+            if self.__dict__.get("_frozen"):  # not during __init__
+                object.__setattr__(self, "_repr", text)
+        return text
+
+    def _describe(self) -> str:
         parts = [f"robot={self.robot.name!r}"]
         for key, val in self.gains.items():
             if isinstance(val, np.ndarray):

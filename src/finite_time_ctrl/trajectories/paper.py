@@ -20,21 +20,34 @@ class PaperTrajectory(Trajectory):
     (``t_end = inf``); the reference and its derivatives vanish at
     ``t = 0``.
 
+    Beyond the paper, ``center`` shifts the positions by a fixed
+    configuration :math:`q_c` (:math:`q_d = q_c + \ldots`), so that the
+    same shape runs about the middle of another arm's joint ranges; it is
+    zero by default, Eq. (16) itself.
+
     Args:
-        amplitude: :math:`A`, shape (2,) [rad].
-        frequency: :math:`\omega`, shape (2,) [rad/s].
+        amplitude: :math:`A`, shape (n,) [rad]; (1.57, 1.2) by default.
+        frequency: :math:`\omega`, shape (n,) [rad/s].
         c: Switch-on rate [1/s^3].
+        center: :math:`q_c`, shape (n,) [rad]; zeros if omitted.
     """
 
     nq = 2
     nv = 2
 
-    def __init__(self, amplitude=(1.57, 1.2), frequency=(2.0, 3.0), c=0.05):
+    def __init__(
+        self, amplitude=(1.57, 1.2), frequency=(2.0, 3.0), c=0.05, center=None
+    ):
         """Store the parameters of Eq. (16)."""
         self.amplitude = np.asarray(amplitude, dtype=float)
         self.frequency = np.asarray(frequency, dtype=float)
         self.c = float(c)
         self.nq = self.nv = self.amplitude.size
+        self.center = (
+            np.zeros(self.nq)
+            if center is None
+            else np.asarray(center, dtype=float).reshape(self.nq)
+        )
 
     def _evaluate(self, t):
         t = t[:, None]
@@ -43,15 +56,19 @@ class PaperTrajectory(Trajectory):
         f = 1.0 - E
         df = 3.0 * c * t**2 * E
         ddf = (6.0 * c * t - 9.0 * c**2 * t**4) * E
-        s, co = np.sin(w * t), np.cos(w * t)
-        q = A * s * f
+        wt = w * t
+        s, co = np.sin(wt), np.cos(wt)
+        q = A * s * f + self.center
         v = A * (w * co * f + s * df)
         a = A * (-(w**2) * s * f + 2.0 * w * co * df + s * ddf)
         return q, v, a
 
     def __repr__(self):
         """Show the parameters."""
+        center = (
+            f", center={self.center.tolist()}" if self.center.any() else ""
+        )
         return (
             f"PaperTrajectory(amplitude={self.amplitude.tolist()}, "
-            f"frequency={self.frequency.tolist()}, c={self.c})"
+            f"frequency={self.frequency.tolist()}, c={self.c}{center})"
         )
