@@ -161,3 +161,17 @@ def test_a_robot_pickles_and_simulates_the_same():
         b = ftc.simulate(ctrl2.robot, ctrl2, traj, q0, t_final=0.2, dt=1e-3)
         np.testing.assert_array_equal(a.q, b.q)
         np.testing.assert_array_equal(a.tau, b.tau)
+
+
+def test_the_kept_dissipation_rate_follows_the_damping():
+    """The neutral rate is cached; a new damping gives the new rate."""
+    import finite_time_ctrl as ftc
+
+    robot = ftc.load_robot("ur5")
+    robot.damping = np.full(robot.nv, 1.0)
+    first = robot.dissipation_rate()
+    assert robot.dissipation_rate() == first
+    robot.damping = np.full(robot.nv, 2.0)  # the rate of M^-1 D doubles
+    assert robot.dissipation_rate() == pytest.approx(2.0 * first, rel=1e-12)
+    robot.coulomb_friction = np.zeros(robot.nv)
+    assert robot.dissipation_rate() == pytest.approx(2.0 * first, rel=1e-12)
