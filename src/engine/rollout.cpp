@@ -26,18 +26,34 @@ void put(const Block &b, int64_t row, int64_t i, const Vec &x) {
   std::copy(x.data(), x.data() + x.size(), b.at(row, i));
 }
 
+// What a thread reuses from member to member: the Data of both models and
+// the scratch vectors (a pinocchio::Data costs about 17 us to build on a
+// 7-DOF arm, a tenth of a member's 1 s rollout at 1 ms).
+struct Scratch {
+  Data law_data, plant_data;
+  Work work;
+  Integrator integrator;
+
+  explicit Scratch(const Rollout &r)
+      : law_data(*r.law_dyn->model),
+        plant_data(*r.plant_dyn->model),
+        work(r.plant_dyn->nq(), r.plant_dyn->nv()),
+        integrator(static_cast<Method>(r.method), r.plant_dyn->nq(),
+                   r.plant_dyn->nv()) {}
+};
+
 struct Member {
   const Rollout &r;
   int64_t i;
   int nq, nv;
   Law law;
   Gains gains;
-  Data law_data, plant_data;
-  Work work;
-  Integrator integrator;
+  Data &law_data, &plant_data;
+  Work &work;
+  Integrator &integrator;
   Vec q, v, z, tau, q_next, v_next, q_d, v_d, a_d;
 
-  Member(const Rollout &r_, int64_t i_)
+  Member(const Rollout &r_, int64_t i_, Scratch &s)
       : r(r_),
         i(i_),
         nq(r_.plant_dyn->nq()),
@@ -45,10 +61,10 @@ struct Member {
         law(static_cast<Law>(r_.law[i_])),
         gains{r_.gains + i_ * r_.n_gains * r_.plant_dyn->nv(),
               r_.plant_dyn->nv()},
-        law_data(*r_.law_dyn->model),
-        plant_data(*r_.plant_dyn->model),
-        work(nq, nv),
-        integrator(static_cast<Method>(r_.method), nq, nv),
+        law_data(s.law_data),
+        plant_data(s.plant_data),
+        work(s.work),
+        integrator(s.integrator),
         q(MapVec(r_.q + i_ * nq, nq)),
         v(MapVec(r_.v + i_ * nv, nv)),
         z(MapVec(r_.z + i_ * nv, nv)),
@@ -140,10 +156,10 @@ struct Member {
 }  // namespace
 
 void run_members(const Rollout &r, int64_t i0, int64_t i1) {
+  Scratch scratch(r);
   for (int64_t i = i0; i < i1; ++i) {
     if (!r.alive[i]) continue;
-    Member m(r, i);
-    m.run();
+    Member(r, i, scratch).run();
   }
 }
 
@@ -159,8 +175,9 @@ void run(const Rollout &r, int64_t n_members, int n_threads) {
   // end of the chunk (a static split waits for its slowest half).
   std::atomic<int64_t> next{0};
   auto worker = [&r, &next, n_members] {
+    Scratch scratch(r);
     for (int64_t i = next++; i < n_members; i = next++)
-      run_members(r, i, i + 1);
+      if (r.alive[i]) Member(r, i, scratch).run();
   };
   std::vector<std::thread> threads;
   threads.reserve(n_threads - 1);

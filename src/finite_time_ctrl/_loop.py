@@ -54,16 +54,24 @@ def record_steps(n_steps: int, record_every: int) -> np.ndarray:
     return steps
 
 
-def allocate_record(rows, n, nq, nv, saturate):
+def allocate_record(rows, n, nq, nv, saturate, member_major=False):
     """Return the record arrays Q, V, TAU, REF (3 arrays) and SAT or None.
 
-    Time-major: row r, member i; see :class:`LoopResult`.
+    Indexed time-major, ``[row, member]`` (see :class:`LoopResult`). With
+    ``member_major`` each is a transposed view of storage laid out member
+    by member, so that a member's rows are contiguous: the layout of a
+    loop that runs each member on its own (the engine), whose Rollouts
+    then take their arrays without a copy.
     """
-    Q = np.empty((rows, n, nq))
-    V = np.empty((rows, n, nv))
-    TAU = np.empty((rows, n, nv))
-    REF = tuple(np.empty((rows, n, size)) for size in (nq, nv, nv))
-    SAT = np.zeros(TAU.shape, dtype=bool) if saturate else None
+
+    def new(size, make=np.empty, dtype=float):
+        if not member_major:
+            return make((rows, n, size), dtype)
+        return make((n, rows, size), dtype).transpose(1, 0, 2)
+
+    Q, V, TAU = new(nq), new(nv), new(nv)
+    REF = (new(nq), new(nv), new(nv))
+    SAT = new(nv, np.zeros, bool) if saturate else None
     return Q, V, TAU, REF, SAT
 
 

@@ -70,7 +70,7 @@ class Plan:
         steps = record_steps(n_steps, record_every)
         rows = len(steps)
         Q, V, TAU, REF, SAT = allocate_record(
-            rows, n, nq, nv, limit is not None
+            rows, n, nq, nv, limit is not None, member_major=True
         )
         q = np.array(q0, dtype=float, order="C")
         v = np.array(v0, dtype=float, order="C")
