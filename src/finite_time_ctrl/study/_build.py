@@ -11,17 +11,14 @@ import pickle
 import threading
 
 import numpy as np
-import pinocchio as pin
 
 from ..controllers import controller_class
 from ..exceptions import SettingError
+from ..mismatch import perturbed
 from ..plants import PinocchioPlant
 from ..robot import Robot
 from ..trajectories import PaperTrajectory, Quintic, Sinusoid
 from .conditions import member_seed
-
-#: Radius of the solid sphere a ``plant.payload_mass`` is modelled as [m].
-PAYLOAD_RADIUS = 0.05
 
 _CACHE = threading.local()
 
@@ -39,7 +36,8 @@ def plant_for(study, key: tuple):
     """Return the plant of a plant key (see :meth:`Study.plant_key`).
 
     ``plant.payload_mass`` m [kg] adds a solid sphere of mass m and radius
-    :data:`PAYLOAD_RADIUS` centred on the last joint's frame;
+    :data:`~finite_time_ctrl.mismatch.PAYLOAD_RADIUS` centred on the last
+    joint's frame;
     ``plant.mass_scale`` s multiplies every body's mass and rotational
     inertia by s (centres of mass unchanged); ``plant.viscous_friction``
     [N m s/rad] and ``plant.coulomb_friction`` [N m] are added to every
@@ -166,26 +164,18 @@ def _modified(
     viscous: float = 0.0,
     coulomb: float = 0.0,
 ) -> Robot:
-    model = pin.Model(nominal.model)
-    for i in range(1, model.njoints):
-        body = model.inertias[i]
-        model.inertias[i] = pin.Inertia(
-            scale * body.mass, body.lever, scale * body.inertia
-        )
-    if payload:
-        last = model.njoints - 1
-        model.inertias[last] = model.inertias[last] + pin.Inertia.FromSphere(
-            payload, PAYLOAD_RADIUS
-        )
-    return Robot(
-        model,
+    model = nominal.model
+    last = model.names[model.njoints - 1]
+    robot = perturbed(
+        nominal,
+        mass_scale=scale,
+        payload=(payload, last) if payload else None,
         name=f"{nominal.name}+payload{payload:g}kg*mass{scale:g}"
         f"+friction{viscous:g},{coulomb:g}",
-        urdf_path=nominal.urdf_path,
-        package_dirs=nominal.package_dirs,
-        damping=nominal.damping + viscous,
-        coulomb_friction=nominal.coulomb_friction + coulomb,
     )
+    robot.damping = nominal.damping + viscous
+    robot.coulomb_friction = nominal.coulomb_friction + coulomb
+    return robot
 
 
 def _cache(name: str) -> dict:
