@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import os
 import sys
-from pathlib import Path
 
 import pytest
 
 from tests.terminal import run_on_a_terminal
 
-SRC = Path(__file__).resolve().parents[3] / "src"
-
 
 def _env():
-    path = os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")])
+    # The child imports what this process imports (the installed package,
+    # with its compiled engine), not the source tree.
+    path = os.pathsep.join(sys.path)
     return dict(os.environ, PYTHONPATH=path, MPLBACKEND="Agg")
 
 
