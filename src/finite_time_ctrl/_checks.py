@@ -41,3 +41,25 @@ def positive_number(value, name: str, unit: str = "", context: str = ""):
     if isinstance(value, np.floating) and value.dtype.itemsize < 8:
         return float(str(value))
     return float(value)
+
+
+def integer_at_least_one(value, name: str, owner: str) -> int:
+    """Return ``value`` as an int after checking it is an integer >= 1.
+
+    Args:
+        value: The setting (a bool is not an integer here).
+        name: Its name, for the message.
+        owner: What takes it, for the message.
+
+    Raises:
+        SettingError: Naming the owner, the setting, the range and the value.
+    """
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Integral)
+        or value < 1
+    ):
+        raise SettingError(
+            f"{owner}: {name} must be an integer >= 1; got {name}={value!r}"
+        )
+    return int(value)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numbers
-
-from ..exceptions import SettingError
+from .._checks import integer_at_least_one
 from ._wrapper import ControllerWrapper
 
 
@@ -28,16 +26,7 @@ class TorqueDelay(ControllerWrapper):
     def __init__(self, inner, *, periods):
         """Check the delay (see the class docstring)."""
         super().__init__(inner)
-        if (
-            isinstance(periods, bool)
-            or not isinstance(periods, numbers.Integral)
-            or periods < 1
-        ):
-            raise SettingError(
-                f"TorqueDelay: periods must be an integer >= 1; got "
-                f"periods={periods!r}"
-            )
-        self.periods = int(periods)
+        self.periods = integer_at_least_one(periods, "periods", "TorqueDelay")
 
     def _settings(self):
         return {"periods": self.periods}

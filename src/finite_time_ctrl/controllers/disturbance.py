@@ -7,6 +7,7 @@ import numbers
 
 import numpy as np
 
+from .._checks import integer_at_least_one
 from ..exceptions import SettingError
 from ._wrapper import ControllerWrapper, check_period, period
 
@@ -111,16 +112,9 @@ class TorqueDisturbance(ControllerWrapper):
             every = _real(every, "every", low=self.width)
         self.every = every
         self.bandwidth = _real(bandwidth, "bandwidth", low=0.0)
-        if (
-            isinstance(components, bool)
-            or not isinstance(components, numbers.Integral)
-            or components < 1
-        ):
-            raise SettingError(
-                f"{_WHERE}: components must be an integer >= 1; got "
-                f"components={components!r}"
-            )
-        self.components = int(components)
+        self.components = integer_at_least_one(
+            components, "components", _WHERE
+        )
         self.seed = int(seed)
         shape = (self.components, len(self.joints))
         rng = np.random.default_rng(self.seed)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numbers
-
-from ..exceptions import SettingError
+from .._checks import integer_at_least_one
 from ._wrapper import ControllerWrapper
 
 
@@ -33,16 +31,9 @@ class MeasurementDelay(ControllerWrapper):
     def __init__(self, inner, *, periods):
         """Check the delay (see the class docstring)."""
         super().__init__(inner)
-        if (
-            isinstance(periods, bool)
-            or not isinstance(periods, numbers.Integral)
-            or periods < 1
-        ):
-            raise SettingError(
-                f"MeasurementDelay: periods must be an integer >= 1; got "
-                f"periods={periods!r}"
-            )
-        self.periods = int(periods)
+        self.periods = integer_at_least_one(
+            periods, "periods", "MeasurementDelay"
+        )
 
     def _settings(self):
         return {"periods": self.periods}
