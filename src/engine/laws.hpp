@@ -26,12 +26,8 @@ struct Gains {
 
 // Scratch vectors of one thread, sized once.
 struct Work {
-  Vec e, de, a, t, tmp, zero;
-  Mat M;
-  explicit Work(int nq, int nv)
-      : e(nv), de(nv), a(nv), t(nv), tmp(nv), zero(Vec::Zero(nv)), M(nv, nv) {
-    (void)nq;
-  }
+  Vec e, de, a, zero;
+  explicit Work(int nv) : e(nv), de(nv), a(nv), zero(Vec::Zero(nv)) {}
 };
 
 // Sig(x)^a of Eq. (6): |x|^a sgn(x), with sgn(0) = 0 (numpy.copysign).

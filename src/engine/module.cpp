@@ -26,8 +26,6 @@ using namespace nb::literals;
 namespace {
 
 using Array1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-// The PID law's state: (nv,) or the (1, nv) of Controller.init_state(1).
-using State = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
 using Array2 = nb::ndarray<double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using CArray2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 using Array3 = nb::ndarray<double, nb::ndim<3>, nb::device::cpu>;
@@ -85,47 +83,39 @@ struct PyLaw {
         gains(Eigen::Map<const ftc::Vec>(
             gains_.data(), static_cast<Eigen::Index>(gains_.size()))),
         data(*dyn->model),
-        work(dyn->nq(), dyn->nv()),
+        work(dyn->nv()),
         q(dyn->nq()), v(dyn->nv()), q_d(dyn->nq()), v_d(dyn->nv()),
         a_d(dyn->nv()), z(ftc::Vec::Zero(dyn->nv())), tau(dyn->nv()) {
     if (gains_.shape(1) != static_cast<size_t>(dyn->nv()))
       throw std::invalid_argument("gains must have shape (P, nv)");
   }
 
-  template <class A>
-  static void load(ftc::Vec &out, const A &a) {
-    if (a.size() != static_cast<size_t>(out.size()))
-      throw std::invalid_argument("wrong size");
-    out = Eigen::Map<const ftc::Vec>(a.data(), out.size());
-  }
-
-  // Read a float64 C-contiguous vector of out.size() entries through the
-  // buffer protocol (a tenth of the cost of a general ndarray cast, which
-  // the single-state call cannot afford); false if it is not one.
-  static bool read(nb::handle obj, double *out, Py_ssize_t n) {
+  // Copy n float64 between `data` and a C-contiguous float64 buffer of n
+  // entries, into the buffer if `to_buffer`, through the buffer protocol
+  // (a tenth of the cost of a general ndarray cast, which the single-state
+  // call cannot afford); false if `obj` is not such a buffer.
+  static bool transfer(nb::handle obj, double *data, Py_ssize_t n,
+                       bool to_buffer) {
     Py_buffer view;
-    if (PyObject_GetBuffer(obj.ptr(), &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) {
+    const int flags =
+        PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (to_buffer ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj.ptr(), &view, flags) != 0) {
       PyErr_Clear();
       return false;
     }
-    const bool ok = view.format && view.format[0] == 'd' && view.format[1] == 0 &&
+    const bool ok = view.format && view.format[0] == 'd' &&
+                    view.format[1] == 0 &&
                     view.len == n * static_cast<Py_ssize_t>(sizeof(double));
-    if (ok) std::copy_n(static_cast<const double *>(view.buf), n, out);
+    if (ok && to_buffer)
+      std::copy_n(data, n, static_cast<double *>(view.buf));
+    else if (ok)
+      std::copy_n(static_cast<const double *>(view.buf), n, data);
     PyBuffer_Release(&view);
     return ok;
   }
 
-  static bool write(nb::handle obj, const ftc::Vec &x) {
-    Py_buffer view;
-    if (PyObject_GetBuffer(obj.ptr(), &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE) != 0) {
-      PyErr_Clear();
-      return false;
-    }
-    const bool ok = view.format && view.format[0] == 'd' && view.format[1] == 0 &&
-                    view.len == x.size() * static_cast<Py_ssize_t>(sizeof(double));
-    if (ok) std::copy_n(x.data(), x.size(), static_cast<double *>(view.buf));
-    PyBuffer_Release(&view);
-    return ok;
+  static bool read(nb::handle obj, ftc::Vec &x) {
+    return transfer(obj, x.data(), x.size(), false);
   }
 
   // Controller.torque's fast path: the torque written into `out`; False
@@ -133,36 +123,16 @@ struct PyLaw {
   // robot's size, for the checked Python path to say what is wrong.
   bool into(nb::handle q_, nb::handle v_, nb::handle q_d_, nb::handle v_d_,
             nb::handle a_d_, nb::handle z_, nb::handle out) {
-    if (!(read(q_, q.data(), q.size()) && read(v_, v.data(), v.size()) &&
-          read(q_d_, q_d.data(), q_d.size()) &&
-          read(v_d_, v_d.data(), v_d.size()) &&
-          read(a_d_, a_d.data(), a_d.size())))
+    if (!(read(q_, q) && read(v_, v) && read(q_d_, q_d) && read(v_d_, v_d) &&
+          read(a_d_, a_d)))
       return false;
     if (z_.is_none())
       z.setZero();
-    else if (!read(z_, z.data(), z.size()))
+    else if (!read(z_, z))
       return false;
     const ftc::Gains g{gains.data(), dyn->nv()};
     ftc::law_torque(law, *dyn, data, g, z, q, v, q_d, v_d, a_d, work, tau);
-    return write(out, tau);
-  }
-
-  nb::ndarray<nb::numpy, double, nb::ndim<1>> operator()(
-      const Array1 &q_, const Array1 &v_, const Array1 &q_d_,
-      const Array1 &v_d_, const Array1 &a_d_, std::optional<State> z_) {
-    load(q, q_);
-    load(v, v_);
-    load(q_d, q_d_);
-    load(v_d, v_d_);
-    load(a_d, a_d_);
-    if (z_) load(z, *z_); else z.setZero();
-    const ftc::Gains g{gains.data(), dyn->nv()};
-    ftc::law_torque(law, *dyn, data, g, z, q, v, q_d, v_d, a_d, work, tau);
-    auto *out = new double[tau.size()];
-    std::copy(tau.data(), tau.data() + tau.size(), out);
-    nb::capsule free(out, [](void *p) noexcept { delete[] static_cast<double *>(p); });
-    return nb::ndarray<nb::numpy, double, nb::ndim<1>>(
-        out, {static_cast<size_t>(tau.size())}, free);
+    return transfer(out, tau.data(), tau.size(), true);
   }
 };
 
@@ -253,7 +223,7 @@ double time_bare_calls(PyDynamics &dynamics, CArray2 Q, CArray2 V,
   const int nq = dyn.nq(), nv = dyn.nv();
   ftc::Vec q(nq), v(nv), a(nv), t(nv), out(nv);
   a.setZero();
-  double sink = 0.0;
+  volatile double sink = 0.0;  // keeps the calls from being optimised out
   nb::gil_scoped_release release;
   const auto start = std::chrono::steady_clock::now();
   for (Eigen::Index k = 0; k < steps; ++k) {
@@ -275,7 +245,6 @@ double time_bare_calls(PyDynamics &dynamics, CArray2 Q, CArray2 V,
     }
   }
   const auto stop = std::chrono::steady_clock::now();
-  if (sink == 1.2345e300) throw std::runtime_error("unreachable");
   return std::chrono::duration<double>(stop - start).count();
 }
 
@@ -291,9 +260,6 @@ NB_MODULE(_core, m) {
   nb::class_<PyLaw>(m, "Law")
       .def(nb::init<nb::handle, int, const CArray2 &>(), "dynamics"_a,
            "law"_a, "gains"_a)
-      .def("__call__", &PyLaw::operator(), "q"_a.noconvert(),
-           "v"_a.noconvert(), "q_d"_a.noconvert(), "v_d"_a.noconvert(),
-           "a_d"_a.noconvert(), "state"_a.noconvert() = nb::none())
       .def("into", &PyLaw::into, "q"_a, "v"_a, "q_d"_a, "v_d"_a, "a_d"_a,
            "state"_a.none(), "out"_a);
   m.def("run_chunk", &run_chunk);

@@ -37,7 +37,7 @@ struct Scratch {
   explicit Scratch(const Rollout &r)
       : law_data(*r.law_dyn->model),
         plant_data(*r.plant_dyn->model),
-        work(r.plant_dyn->nq(), r.plant_dyn->nv()),
+        work(r.plant_dyn->nv()),
         integrator(static_cast<Method>(r.method), r.plant_dyn->nq(),
                    r.plant_dyn->nv()) {}
 };

@@ -88,3 +88,19 @@ def test_the_paper_trajectory_about_a_center_is_shifted_only():
     np.testing.assert_array_equal(moved.v, plain.v)
     np.testing.assert_array_equal(moved.a, plain.a)
     assert "center=[0.5, -0.25]" in repr(PaperTrajectory(center=[0.5, -0.25]))
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"center": [0.1, 0.2, 0.3]}, "center"),
+        ({"frequency": [1.0]}, "frequency"),
+    ],
+)
+def test_the_paper_trajectory_names_a_parameter_of_the_wrong_size(
+    kwargs, name
+):
+    from finite_time_ctrl.exceptions import ShapeError
+
+    with pytest.raises(ShapeError, match=f"{name} has shape"):
+        PaperTrajectory(**kwargs)

@@ -43,10 +43,8 @@ class Plan:
         self.method = INTEGRATORS.index(type(plant.integrator))
         self.law_dynamics = dynamics(controllers[0].robot)
         self.plant_dynamics = dynamics(plant.robot)
-        rows = {}
-        for c in controllers:
-            if id(c) not in rows:
-                rows[id(c)] = gains(c)
+        by_id = {id(c): c for c in controllers}
+        rows = {key: gains(c) for key, c in by_id.items()}  # once per object
         self.laws = np.array(
             [engine_law(c) for c in controllers], dtype=np.int32
         )

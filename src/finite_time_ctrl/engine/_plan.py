@@ -19,7 +19,7 @@ import numpy as np
 from ..exceptions import SettingError
 from ..integrators import RK4, Midpoint, SemiImplicitEuler
 from ..plants.pinocchio_plant import PinocchioPlant
-from . import core, mode
+from . import core, mode, why_unavailable
 
 #: Most gains a law with an engine twin has (CTSM's five).
 MAX_GAINS = 5
@@ -101,15 +101,8 @@ def why_not(plant, controllers, dt) -> str | None:
         if c.robot is not robot:
             return "the members' controllers are built on different robots"
     if core() is None:
-        return why_unavailable_text()
+        return f"the engine is not available: {why_unavailable()}"
     return None
-
-
-def why_unavailable_text() -> str:
-    """Say why the engine is not available."""
-    from . import why_unavailable
-
-    return f"the engine is not available: {why_unavailable()}"
 
 
 def choose(plant, controllers, dt, engine="auto"):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..exceptions import ShapeError
 from .base import Trajectory
 
 
@@ -43,11 +44,15 @@ class PaperTrajectory(Trajectory):
         self.frequency = np.asarray(frequency, dtype=float)
         self.c = float(c)
         self.nq = self.nv = self.amplitude.size
-        self.center = (
-            np.zeros(self.nq)
-            if center is None
-            else np.asarray(center, dtype=float).reshape(self.nq)
-        )
+        center = np.zeros(self.nq) if center is None else center
+        self.center = np.asarray(center, dtype=float)
+        for name in ("frequency", "center"):
+            if getattr(self, name).shape != self.amplitude.shape:
+                raise ShapeError(
+                    f"PaperTrajectory: {name} has shape "
+                    f"{getattr(self, name).shape} but amplitude has "
+                    f"{self.amplitude.shape}; give one value per joint"
+                )
 
     def _evaluate(self, t):
         t = t[:, None]
