@@ -67,13 +67,6 @@ def slopes(robot, V) -> np.ndarray:
     return d
 
 
-def has_dissipation(robot) -> bool:
-    """Whether the robot has any damping or Coulomb friction."""
-    return bool(
-        np.any(robot.damping != 0.0) or np.any(robot.coulomb_friction != 0.0)
-    )
-
-
 class Spectrum(NamedTuple):
     r"""The decomposition of :math:`A = M^{-1} D_{\text{eff}}` per member.
 

@@ -187,6 +187,11 @@ class Robot:
         self._neutral_rate = None
 
     @property
+    def has_dissipation(self) -> bool:
+        """Whether the robot has any viscous damping or Coulomb friction."""
+        return self._has_damping or self._has_coulomb
+
+    @property
     def armature(self) -> np.ndarray:
         """Rotor inertia per velocity, shape (nv,), [kg m^2] (read-only).
 
@@ -477,7 +482,7 @@ class Robot:
         Args:
             q: Configuration, shape (nq,); neutral if omitted.
         """
-        if not (self._has_damping or self._has_coulomb):
+        if not self.has_dissipation:
             return 0.0
         if q is None and self._neutral_rate is not None:
             return self._neutral_rate  # kept until damping or friction change

@@ -328,7 +328,6 @@ def _sampled_damping(args, robot, controller):
     Raises:
         SettingError: If ``on`` is asked of a law it cannot wrap.
     """
-    from .._dissipation import has_dissipation
     from ..controllers import InverseDynamicsController
     from ..controllers import SampledDampingCompensation as Compensation
     from ..exceptions import SettingError
@@ -341,7 +340,7 @@ def _sampled_damping(args, robot, controller):
             f"--sampled-damping off"
         )
     on = args.sampled_damping == "on" or (
-        args.sampled_damping == "auto" and wrappable and has_dissipation(robot)
+        args.sampled_damping == "auto" and wrappable and robot.has_dissipation
     )
     return Compensation(controller, dt=args.dt) if on else controller
 

@@ -11,7 +11,7 @@ commanded acceleration is not what the plant does over the period.
 
 from __future__ import annotations
 
-from .._dissipation import has_dissipation, linearisation, phis
+from .._dissipation import linearisation, phis
 from ._wrapper import ControllerWrapper, check_period, period
 from .base import InverseDynamicsController
 
@@ -92,7 +92,7 @@ class SampledDampingCompensation(ControllerWrapper):
     def torques(self, q, v, q_d, v_d, a_d, state=None):
         """Return the compensated torques of a batch, shape (N, nv)."""
         robot, inner = self.robot, self.inner
-        if not has_dissipation(robot):
+        if not robot.has_dissipation:
             return inner.torques(q, v, q_d, v_d, a_d, state)
         spec = linearisation(robot, q, v)
         _, p1, p2 = phis(2, self.dt * spec.rates)

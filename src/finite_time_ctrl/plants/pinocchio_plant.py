@@ -8,7 +8,7 @@ import numbers
 import numpy as np
 
 from .. import integrators
-from .._dissipation import has_dissipation, linearisation
+from .._dissipation import linearisation
 from ..exceptions import SettingError
 from ..robot import Robot
 from ._exponential import exponential_rk4_step
@@ -107,7 +107,6 @@ class PinocchioPlant:
         self.integrator = integrators.get(integrator)
         self.dissipation = _check_dissipation(dissipation, self.integrator)
         self._substeps = substeps
-        self._rate = None  # the damping rate, computed on first need
         self._move = np.add if robot.is_euclidean else robot.integrate
 
     @property
@@ -132,18 +131,15 @@ class PinocchioPlant:
         Args:
             dt: The control period [s].
         """
-        if self.dissipation == "explicit" or not has_dissipation(self.robot):
+        return self._exponential(dt / self.substeps(dt))
+
+    def _exponential(self, h: float) -> bool:
+        """Whether steps of ``h`` [s] are exponential, by the mode's rule."""
+        if self.dissipation == "explicit" or not self.robot.has_dissipation:
             return False
         if self.dissipation == "implicit":
             return True
-        return self._dissipation_rate() * dt / self.substeps(dt) > (
-            AUTO_EXPONENTIAL
-        )
-
-    def _dissipation_rate(self) -> float:
-        if self._rate is None:
-            self._rate = self.robot.dissipation_rate()
-        return self._rate
+        return self.robot.dissipation_rate() * h > AUTO_EXPONENTIAL
 
     def substeps(self, dt: float) -> int:
         """Return the integrator steps per control period ``dt`` [s].
@@ -153,12 +149,7 @@ class PinocchioPlant:
         """
         if self._substeps is not None:
             return self._substeps
-        exponential = self.dissipation != "explicit" and has_dissipation(
-            self.robot
-        )
-        if exponential and self.dissipation == "auto":
-            exponential = self._dissipation_rate() * dt > AUTO_EXPONENTIAL
-        if exponential:
+        if self._exponential(dt):
             # The factor forgives the round-off of dt = k * EXPONENTIAL_STEP.
             n = max(1, math.ceil(dt / EXPONENTIAL_STEP * (1.0 - 1e-12)))
             if n > MAX_SUBSTEPS:
@@ -168,15 +159,14 @@ class PinocchioPlant:
                     f"MAX_SUBSTEPS={MAX_SUBSTEPS}; lower dt or give substeps"
                 )
             return n
-        if self._rate is None:
-            self._rate = self.robot.dissipation_rate()
+        rate = self.robot.dissipation_rate()
         bound = _STABILITY_MARGIN * self.integrator.real_stability_bound
-        n = max(1, math.ceil(self._rate * dt / bound))
+        n = max(1, math.ceil(rate * dt / bound))
         if n > MAX_SUBSTEPS:
             raise SettingError(
                 f"the damping and friction of {self.robot.name!r} relax "
                 f"velocities at "
-                f"{self._rate:.3g} 1/s: dt={dt:g} s would need {n} "
+                f"{rate:.3g} 1/s: dt={dt:g} s would need {n} "
                 f"substeps, more than MAX_SUBSTEPS={MAX_SUBSTEPS}; lower "
                 f"dt, or check the URDF's <dynamics damping> and friction "
                 f"(a larger Robot.coulomb_velocity makes friction softer)"
