@@ -18,20 +18,14 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from .._toml import read_toml
+from .._toml import table as _table
 from ..exceptions import SettingError
 from .scenario import Scenario
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 _TOP = {"scenarios", "controllers"}
-#: Largest scenario file read [bytes]: a page of text.
-MAX_BYTES = 1 << 20
 
 
 def read_scenarios(path):
@@ -47,23 +41,7 @@ def read_scenarios(path):
             message names the file and the scenario or key.
     """
     path = Path(path)
-    size = path.stat().st_size
-    if size > MAX_BYTES:
-        raise SettingError(
-            f"{path}: a scenario file is at most {MAX_BYTES} bytes; got {size}"
-        )
-    try:
-        spec = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise SettingError(
-            f"{path} is not a TOML scenario file: {err}"
-        ) from None
-    unknown = sorted(set(spec) - _TOP)
-    if unknown:
-        raise SettingError(
-            f"{path}: unknown keys {unknown}; a scenario file takes "
-            f"{sorted(_TOP)}"
-        )
+    spec = read_toml(path, "scenario file", _TOP)
     tables = _table(spec, "scenarios", path)
     gains = _table(spec, "controllers", path)
     for name, value in gains.items():
@@ -97,10 +75,3 @@ def read_scenarios(path):
             f"{path} defines no [scenarios.<name>] table (and no gains)"
         )
     return scenarios, gains
-
-
-def _table(spec, key, path) -> dict:
-    value = spec.get(key, {})
-    if not isinstance(value, dict):
-        raise SettingError(f"{path}: {key} must be a table; got {value!r}")
-    return value

@@ -32,17 +32,13 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
+from .._toml import read_toml
+from .._toml import table as _table
 from ..exceptions import SettingError
 from .factor import Factor
 from .study import Study
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 _TOP = {
     "name",
@@ -60,8 +56,6 @@ _TOP = {
     "factors",
     "figures",
 }
-#: Largest spec file read [bytes]: a spec is a page of text.
-MAX_SPEC_BYTES = 1 << 20
 
 
 def load_study(path) -> Study:
@@ -83,21 +77,7 @@ def read_spec(path):
         SettingError: As :func:`load_study`.
     """
     path = Path(path)
-    size = path.stat().st_size
-    if size > MAX_SPEC_BYTES:
-        raise SettingError(
-            f"{path}: a study spec is at most {MAX_SPEC_BYTES} bytes; got "
-            f"{size}"
-        )
-    try:
-        spec = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise SettingError(f"{path} is not a TOML study spec: {err}") from None
-    unknown = sorted(set(spec) - _TOP)
-    if unknown:
-        raise SettingError(
-            f"{path}: unknown keys {unknown}; a spec takes {sorted(_TOP)}"
-        )
+    spec = read_toml(path, "study spec", _TOP)
     robot = dict(_table(spec, "robot", path))
     if "name" not in robot:
         raise SettingError(f"{path}: [robot] needs name (a name or a URDF)")
@@ -139,10 +119,3 @@ def read_spec(path):
         "chunk_size": spec.get("chunk_size"),
     }
     return study, options
-
-
-def _table(spec, key, path) -> dict:
-    value = spec.get(key, {})
-    if not isinstance(value, dict):
-        raise SettingError(f"{path}: {key} must be a table; got {value!r}")
-    return value
