@@ -77,17 +77,10 @@ def with_delay(value, controller, *, dt, seed):
     """The torque applied ``value`` periods late (an integer >= 0)."""
     from ..controllers.delayed import TorqueDelay
 
-    if not (
-        isinstance(value, numbers.Real)
-        and float(value).is_integer()
-        and value >= 0
-    ):
-        raise SettingError(
-            f"condition.delay is a whole number of periods >= 0; got {value!r}"
-        )
-    if value == 0:
+    periods = _whole(value, "delay")
+    if periods == 0:
         return controller
-    return TorqueDelay(controller, periods=int(value))
+    return TorqueDelay(controller, periods=periods)
 
 
 def with_quantization(value, controller, *, dt, seed):
