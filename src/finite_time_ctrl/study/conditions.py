@@ -77,7 +77,7 @@ def with_delay(value, controller, *, dt, seed):
     """The torque applied ``value`` periods late (an integer >= 0)."""
     from ..controllers.delayed import TorqueDelay
 
-    periods = _whole(value, "delay")
+    periods = _whole(value, "delay", of=" of periods")
     if periods == 0:
         return controller
     return TorqueDelay(controller, periods=periods)
@@ -97,7 +97,7 @@ def with_measurement_delay(value, controller, *, dt, seed):
     """The law sees the state ``value`` periods old (an integer >= 0)."""
     from ..controllers.measurement_delay import MeasurementDelay
 
-    periods = _whole(value, "measurement_delay")
+    periods = _whole(value, "measurement_delay", of=" of periods")
     if periods == 0:
         return controller
     return MeasurementDelay(controller, periods=periods)
@@ -124,14 +124,14 @@ def with_torque_disturbance(value, controller, *, dt, seed, **options):
     )
 
 
-def _whole(value, name) -> int:
+def _whole(value, name, of="") -> int:
     if not (
         isinstance(value, numbers.Real)
         and float(value).is_integer()
         and value >= 0
     ):
         raise SettingError(
-            f"condition.{name} is a whole number >= 0; got {value!r}"
+            f"condition.{name} is a whole number{of} >= 0; got {value!r}"
         )
     return int(value)
 
