@@ -82,23 +82,26 @@ def test_a_figure_that_is_not_finite_fails_the_run(
     assert _snapshot(tmp_path) == before
 
 
+# The first run's simulation waits until it is terminated, so the test
+# does not depend on how long a real rollout takes (the engine made a
+# "long" one finish before the second run had loaded its robot).
+_STILL_SIMULATING = """
+import importlib, sys, time
+module = importlib.import_module("finite_time_ctrl.simulate")
+module.simulate = lambda *args, **kwargs: time.sleep(3600)
+from finite_time_ctrl.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_a_second_run_into_a_busy_directory_is_refused(tmp_path, capsys):
     """Observed: both exit 0, leaving files from different runs."""
     first = subprocess.Popen(
         [
             sys.executable,
-            "-m",
-            "finite_time_ctrl",
-            "track",
-            "paper_2dof",
-            # Long enough (200 000 periods, about 10 s) to be still
-            # running when the second run has loaded its robot; it is
-            # terminated as soon as that run was refused.
-            "--t-final",
-            "2000",
-            "--dt",
-            "0.01",
-            "--no-figures",
+            "-c",
+            _STILL_SIMULATING,
+            *TRACK,
             "--out",
             str(tmp_path),
         ],

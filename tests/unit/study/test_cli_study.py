@@ -105,11 +105,14 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, argv, match):
 
 def test_ctrl_c_keeps_finished_chunks_and_resume_finishes(tmp_path):
     spec = tmp_path / "s.toml"
-    # 12 chunks of one member, 1 s each: long enough to interrupt.
+    # 12 chunks of one member of 200 000 periods each: about 0.6 s on the
+    # engine (several seconds on NumPy), so the interrupt, sent within
+    # 50 ms of the first finished chunk, finds most chunks unfinished.
+    # (At 1 000 periods the engine finished all 12 within 72 ms.)
     spec.write_text(
-        SPEC.replace("t_final = 0.1", "t_final = 1.0").replace(
-            "seeds = 2", "seeds = 6"
-        )
+        SPEC.replace("t_final = 0.1", "t_final = 2.0")
+        .replace("dt = 1e-3", "dt = 1e-5")
+        .replace("seeds = 2", "seeds = 6")
     )
     argv = [
         sys.executable,
