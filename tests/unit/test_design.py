@@ -158,9 +158,9 @@ def panda():
 
 @pytest.fixture(scope="module")
 def panda_setup(panda):
-    from finite_time_ctrl.cli.track import _center_and_span
+    from finite_time_ctrl.cli._reference import center_and_span
 
-    center, span = _center_and_span(panda)
+    center, span = center_and_span(panda)
     traj = Sinusoid(panda, np.minimum(0.3, 0.4 * span), 2.0, center=center)
     ref = traj(0.0)
     # Different errors per joint; the robot starts with the reference's

@@ -155,7 +155,7 @@ def _design_into(out, args) -> dict:
     from ..exceptions import SettingError
     from ..metrics import settling_time
     from ..simulate import simulate
-    from .track import _center_and_span, _floats, _trajectory
+    from ._reference import center_and_span, numbers, reference
 
     if not math.isfinite(args.initial_offset):
         raise SettingError(
@@ -163,9 +163,9 @@ def _design_into(out, args) -> dict:
             f"{args.initial_offset!r}"
         )
     robot = load_cli_robot("design", args, args.robot, locked_joints=args.lock)
-    center, span = _center_and_span(robot)
+    center, span = center_and_span(robot)
     args.trajectory, args.center, args.file = "sinusoid", None, None
-    trajectory = _trajectory(args, robot, center, span)
+    trajectory = reference(args, robot, center, span)
     q_ref0 = trajectory(trajectory.t_start).q
     q0 = robot.integrate(q_ref0, np.minimum(args.initial_offset, 0.25 * span))
     T_star = args.settle
@@ -199,7 +199,7 @@ def _design_into(out, args) -> dict:
     limits = None
     if args.effort_limits is not None:
         limits = np.broadcast_to(
-            _floats(args.effort_limits, "--effort-limits", size=robot.nv),
+            numbers(args.effort_limits, "--effort-limits", size=robot.nv),
             (robot.nv,),
         )
     if args.effort_budget is not None:

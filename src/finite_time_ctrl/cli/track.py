@@ -6,15 +6,20 @@ import json
 import math
 from pathlib import Path
 
+from ._gains import add_controller_options, build_controller, gains_help
 from ._options import (
     add_figure_options,
     add_tracking_options,
     positive_int,
 )
+from ._reference import (
+    add_reference_options,
+    center_and_span,
+    numbers,
+    reference,
+)
 from ._robot_options import add_robot_options, load_cli_robot
 from .view import _port
-
-TRAJECTORIES = ("sinusoid", "quintic", "spline", "file")
 
 _HELP_TAIL = """\
 A gain is a number (all joints) or a comma list of nv numbers. A gains
@@ -25,24 +30,6 @@ middle of each limited joint's range, neutral for the others, unless
 robot starts at q_d(0) moved by --initial-offset on every joint (capped
 at 0.25 of the range). Continuous joints: see docs/robots.md.
 """
-
-
-def _gain_options(controllers) -> list[str]:
-    """Return every gain name of the registered controllers, sorted."""
-    names = set()
-    for cls in controllers.values():
-        names.update(cls.gain_names)
-    return sorted(names, key=str.lower)
-
-
-def _help(controllers) -> str:
-    lines = [
-        "default gains (per joint, overridable by --gains FILE, then "
-        "by options):"
-    ]
-    for name, cls in controllers.items():
-        lines.append(f"  {name:<5} {cls.gain_help}")
-    return "\n".join(lines) + "\n" + _HELP_TAIL
 
 
 def add_parser(sub) -> None:
@@ -62,7 +49,7 @@ def add_parser(sub) -> None:
             "per-joint layout as ftc paper), errors.png, torques.png and "
             "rollout.npz to --out."
         ),
-        epilog=_help(controllers),
+        epilog=gains_help(controllers) + "\n" + _HELP_TAIL,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
@@ -80,42 +67,8 @@ def add_parser(sub) -> None:
         metavar="X[,X...]",
         help="rotor inertia per joint (or one for all) added to M(q) [kg m^2]",
     )
-    p.add_argument("--controller", choices=list(controllers), default="fidc")
-    p.add_argument(
-        "--gains", type=Path, default=None, help="TOML or JSON file of gains"
-    )
-    for name in _gain_options(controllers):
-        p.add_argument(
-            f"--{name.lower()}",
-            dest=f"gain_{name}",
-            default=None,
-            metavar="X[,X...]",
-            help=f"gain {name}",
-        )
-    p.add_argument("--trajectory", choices=TRAJECTORIES, default="sinusoid")
-    p.add_argument(
-        "--offset",
-        default="0.5",
-        help="quintic displacement per joint [rad] (default 0.5)",
-    )
-    p.add_argument(
-        "--duration",
-        type=float,
-        default=None,
-        help="quintic duration [s] (default: t-final / 2)",
-    )
-    p.add_argument(
-        "--file",
-        type=Path,
-        default=None,
-        help="CSV/.npz of (t, q): samples for --trajectory file, "
-        "waypoints for --trajectory spline",
-    )
-    p.add_argument(
-        "--center",
-        default=None,
-        help="centre configuration, nq comma-separated values",
-    )
+    add_controller_options(p, controllers)
+    add_reference_options(p)
     p.add_argument(
         "--t-final", type=float, default=2.0, help="duration [s] (default 2)"
     )
@@ -255,14 +208,14 @@ def _rollout_into(out, args):
         armature=(
             None
             if args.armature is None
-            else _floats(args.armature, "--armature")
+            else numbers(args.armature, "--armature")
         ),
     )
-    center, span = _center_and_span(robot)
-    trajectory = _trajectory(args, robot, center, span)
+    center, span = center_and_span(robot)
+    trajectory = reference(args, robot, center, span)
     q_ref0 = trajectory(trajectory.t_start).q
     controller = _sampled_damping(
-        args, robot, _controller(args, robot, q_ref0)
+        args, robot, build_controller(args, robot, q_ref0)
     )
     offset = np.minimum(args.initial_offset, 0.25 * span)
     q0 = robot.integrate(q_ref0, offset)
@@ -399,211 +352,5 @@ def _view(args, robot, rollouts) -> None:
         )
 
 
-def _center_and_span(robot):
-    """Return the default centre (mid-range) and each velocity's range.
-
-    Joints with finite position limits are centred in their range, the
-    others at their neutral value; the span is the range width per velocity
-    (inf without limits), used to keep default amplitudes inside it.
-    """
-    import numpy as np
-
-    from ..limits import position_limited_joints
-
-    center = robot.neutral()
-    span = np.full(robot.nv, np.inf)
-    model = robot.model
-    for name, k, lo, hi in position_limited_joints(robot):
-        center[k] = 0.5 * (lo + hi)
-        span[model.joints[model.getJointId(name)].idx_v] = hi - lo
-    return center, span
-
-
 def _substeps(text: str) -> int:
     return positive_int(text, " (omit it for automatic substeps)")
-
-
-def _floats(text, name, error=None, size=None):
-    """Return a number or a list of numbers from ``"x"`` or ``"x,y,..."``.
-
-    Raises:
-        ``error`` (SettingError by default): If the text is not numbers.
-        ShapeError: If ``size`` is given and a list has another length.
-    """
-    from ..exceptions import SettingError, ShapeError
-
-    error = SettingError if error is None else error
-    try:
-        values = [float(x) for x in str(text).split(",") if x.strip()]
-    except ValueError:
-        raise error(
-            f"{name} must be a number or a comma-separated list of numbers; "
-            f"got {text!r}"
-        ) from None
-    if not values:
-        raise error(f"{name} is empty")
-    if not all(math.isfinite(x) for x in values):
-        raise error(f"{name} must be finite; got {text!r}")
-    if len(values) == 1:
-        return values[0]
-    if size is not None and len(values) != size:
-        raise ShapeError(
-            f"{name} has {len(values)} values but the robot has "
-            f"{size} joints; give one value or {size}"
-        )
-    return values
-
-
-def _trajectory(args, robot, default_center, span):
-    import numpy as np
-
-    from ..exceptions import ShapeError, TrajectoryError
-    from ..trajectories import Quintic, SampledTrajectory, Sinusoid, Spline
-
-    center = default_center
-    if args.center is not None:
-        center = np.atleast_1d(_floats(args.center, "--center", size=robot.nq))
-        if center.shape != (robot.nq,):
-            raise ShapeError(
-                f"--center has {center.size} values but the robot has "
-                f"nq={robot.nq}"
-            )
-    kind = args.trajectory
-    if kind in ("file", "spline"):
-        if args.file is None:
-            raise TrajectoryError(f"--trajectory {kind} needs --file PATH")
-        sampled = SampledTrajectory.from_file(robot, args.file)
-        if kind == "file":
-            return sampled
-        return Spline(robot, sampled.times, sampled.sample(sampled.times).q)
-    if kind == "quintic":
-        duration = (
-            args.t_final / 2.0 if args.duration is None else args.duration
-        )
-        offset = np.minimum(
-            _floats(args.offset, "--offset", size=robot.nv), 0.4 * span
-        )
-        # Start below the centre so the motion stays inside the range.
-        start = robot.integrate(center, -0.5 * offset)
-        return Quintic(robot, start, offset=offset, duration=duration)
-    amplitude = np.minimum(
-        _floats(args.amplitude, "--amplitude", size=robot.nv), 0.4 * span
-    )
-    return Sinusoid(
-        robot,
-        amplitude,
-        _floats(args.frequency, "--frequency", size=robot.nv),
-        center=center,
-    )
-
-
-#: Largest gains file read [bytes]: a table of gains is a few hundred.
-MAX_GAINS_BYTES = 1 << 20
-
-
-def _read_gains(path: Path) -> dict:
-    """Return the gains of a TOML or JSON file, each number(s) checked.
-
-    Raises:
-        FileNotFoundError: If there is no such file.
-        GainError: If the file is too large, not UTF-8, not valid TOML or
-            JSON (nesting too deep included), not a table, or a gain is not
-            a finite number or a flat list of them.
-    """
-    from ..exceptions import GainError
-
-    if not path.is_file():
-        raise FileNotFoundError(f"gains file not found: {path}")
-    size = path.stat().st_size
-    if size > MAX_GAINS_BYTES:
-        raise GainError(
-            f"{path}: {size} bytes is not a gains file (at most "
-            f"{MAX_GAINS_BYTES} bytes)"
-        )
-    kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
-    try:
-        text = path.read_bytes().decode("utf-8-sig")
-        data = _toml().loads(text) if kind == "TOML" else json.loads(text)
-    except (ValueError, RecursionError) as err:
-        # UnicodeDecodeError, JSONDecodeError and TOMLDecodeError are
-        # ValueErrors; a deeply nested document exhausts the recursion.
-        why = "nested too deeply" if isinstance(err, RecursionError) else err
-        raise GainError(f"{path}: not valid {kind}: {why}") from None
-    if not isinstance(data, dict):
-        raise GainError(
-            f"{path}: expected a table of gains, e.g. "
-            f'{{"Kp": [50, 40], "a1": 0.5}}; got a {type(data).__name__}'
-        )
-    return {
-        str(k): _gain_value(v, f"{path}: gain {k!r}") for k, v in data.items()
-    }
-
-
-def _gain_value(value, where):
-    """Return a gain from a file: a finite number or a flat list of them."""
-    from ..exceptions import GainError
-
-    def number(x):
-        return (
-            isinstance(x, (int, float))
-            and not isinstance(x, bool)
-            and math.isfinite(x)
-        )
-
-    if number(value):
-        return float(value)
-    if isinstance(value, list) and value and all(number(x) for x in value):
-        return [float(x) for x in value]
-    shown = repr(value)
-    shown = shown if len(shown) <= 60 else shown[:57] + "..."
-    raise GainError(
-        f"{where} must be a finite number or a list of finite numbers; "
-        f"got {shown}"
-    )
-
-
-def _toml():
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10
-        try:
-            import tomli as tomllib
-        except ImportError:
-            raise ImportError(
-                "reading a TOML gains file needs Python >= 3.11 or "
-                "'pip install tomli'; or write the gains as JSON"
-            ) from None
-    return tomllib
-
-
-def _controller(args, robot, q_start):
-    """Build the chosen controller: defaults, then the file, then options."""
-    from ..controllers import controller_class
-    from ..exceptions import GainError
-
-    cls = controller_class(args.controller)
-    gains = cls.default_gains_for(robot, q_start)
-    given = _read_gains(args.gains) if args.gains else {}
-    for name in cls.gain_names:
-        value = getattr(args, f"gain_{name}", None)
-        if value is not None:
-            given[name] = _floats(value, f"--{name.lower()}", GainError)
-    passed = sorted(
-        name
-        for name in vars(args)
-        if name.startswith("gain_")
-        and getattr(args, name) is not None
-        and name[5:] not in cls.gain_names
-    )
-    unknown = sorted(set(given) - set(cls.gain_names)) + [
-        n[5:] for n in passed
-    ]
-    if unknown:
-        raise GainError(
-            f"{', '.join(unknown)} not a gain of {args.controller}; its "
-            f"gains are {', '.join(cls.gain_names)}"
-        )
-    gains.update(given)
-    if getattr(cls, "takes_dt", False):  # a sampled-data law: its period
-        gains["dt"] = args.dt
-    return cls(robot, **gains)

@@ -20,8 +20,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .._toml import read_toml
-from .._toml import table as _table
+from .._user_files import read_toml
+from .._user_files import table as _table
 from ..exceptions import SettingError
 from .scenario import Scenario
 

@@ -39,7 +39,10 @@ CASES = [
     (["--gains", "{d}/huge.json"], r"gain 'Kp' must be .*got inf"),
     (["--gains", "{d}/deep.json"], r"deep\.json: not valid JSON: nested too"),
     (["--gains", "{d}/nested.toml"], r"nested\.toml: gain 'Kp' must be"),
-    (["--gains", "{d}/latin1.json"], r"latin1\.json: not valid JSON: 'utf-8'"),
+    (
+        ["--gains", "{d}/latin1.json"],
+        r"latin1\.json: a gains file is UTF-8 text",
+    ),
     (["--dt", "nan"], r"--dt must be a finite number > 0 \[s\]; got nan"),
     (["--dt", "inf"], r"--dt must be a finite number > 0 \[s\]; got inf"),
     (["--t-final=-inf"], r"--t-final must be a finite number > 0"),
