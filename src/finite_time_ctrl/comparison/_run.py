@@ -257,6 +257,7 @@ def _study(
             seed=seed,
             initial_offset=float(initial_offset),
             saturate=bool(saturate),
+            payload_frame=scenario.payload_frame,
             name=f"compare-{scenario.name}",
         )
     except SettingError as err:

@@ -59,6 +59,7 @@ def read_scenarios(path):
         table = dict(table)
         description = table.pop("description", "")
         disturbance = table.pop("disturbance", None)
+        frame = table.pop("payload_frame", None)
         try:
             scenarios.append(
                 Scenario(
@@ -66,6 +67,7 @@ def read_scenarios(path):
                     factors=table,
                     disturbance=disturbance,
                     description=str(description),
+                    payload_frame=frame,
                 )
             )
         except SettingError as err:

@@ -20,7 +20,7 @@ _ALL = (
     Scenario(
         "payload",
         {"plant.payload_mass": {"uniform": (0.0, 1.0)}},
-        description="an unknown payload of 0 to 1 kg on the last link, "
+        description="an unknown payload of 0 to 1 kg at the arm's tip, "
         "drawn per seed",
     ),
     Scenario(

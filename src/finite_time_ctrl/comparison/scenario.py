@@ -45,6 +45,9 @@ class Scenario:
             ``kind``, ``amplitude`` [N m] and any of
             :data:`DISTURBANCE_SETTINGS` (e.g. ``joints``).
         description: One line saying what the scenario models.
+        payload_frame: The frame ``plant.payload_mass`` sits at; ``None``
+            (the default): the arm's tip,
+            :func:`~finite_time_ctrl.tip.tip_frame`.
 
     Raises:
         SettingError: If the name, a factor or the disturbance is
@@ -55,6 +58,7 @@ class Scenario:
     factors: dict = field(default_factory=dict)
     disturbance: dict | None = None
     description: str = ""
+    payload_frame: str | None = None
 
     def __post_init__(self):
         """Check the name, the factors and the disturbance's keys."""
@@ -150,4 +154,6 @@ class Scenario:
             out["disturbance"] = dict(self.disturbance)
         if self.description:
             out["description"] = self.description
+        if self.payload_frame is not None:
+            out["payload_frame"] = self.payload_frame
         return out

@@ -17,6 +17,7 @@ from ..exceptions import SettingError
 from ..mismatch import perturbed
 from ..plants import PinocchioPlant
 from ..robot import Robot
+from ..tip import tip_frame
 from ..trajectories import PaperTrajectory, Quintic, Sinusoid
 from .conditions import member_seed
 
@@ -24,20 +25,35 @@ _CACHE = threading.local()
 
 
 def nominal_robot(study) -> Robot:
-    """Return the study's robot, built once per thread from its recipe."""
+    """Return the study's robot, built once per thread from its recipe.
+
+    Raises:
+        SettingError: If the study's ``payload_frame`` is not a frame of
+            the robot (the message lists its frames): like a robot that
+            does not load, this fails the whole study.
+    """
     robots = _cache("robots")
     key = pickle.dumps(study.recipe)
     if key not in robots:
         robots[key] = study.recipe()
-    return robots[key]
+    robot = robots[key]
+    frame = study.payload_frame
+    if frame is not None and not robot.model.existFrame(frame):
+        names = ", ".join(f.name for f in robot.model.frames)
+        raise SettingError(
+            f"payload_frame {frame!r} is not a frame of {robot.name!r}; "
+            f"its frames: {names}"
+        )
+    return robot
 
 
 def plant_for(study, key: tuple):
     """Return the plant of a plant key (see :meth:`Study.plant_key`).
 
     ``plant.payload_mass`` m [kg] adds a solid sphere of mass m and radius
-    :data:`~finite_time_ctrl.mismatch.PAYLOAD_RADIUS` centred on the last
-    joint's frame;
+    :data:`~finite_time_ctrl.mismatch.PAYLOAD_RADIUS` centred on the
+    study's ``payload_frame`` (by default the arm's tip,
+    :func:`~finite_time_ctrl.tip.tip_frame`);
     ``plant.mass_scale`` s multiplies every body's mass and rotational
     inertia by s (centres of mass unchanged); ``plant.viscous_friction``
     [N m s/rad] and ``plant.coulomb_friction`` [N m] are added to every
@@ -46,11 +62,13 @@ def plant_for(study, key: tuple):
     about.
 
     Raises:
-        SettingError: If a payload or a friction is negative or a mass
-            scale not > 0.
+        SettingError: If a payload or a friction is negative, a mass
+            scale not > 0, or the payload frame not in the model.
     """
     plants = _cache("plants")
-    full = (pickle.dumps(study.recipe), key)
+    # Everything the plant is built from: studies run one after another
+    # in a worker share the cache.
+    full = (pickle.dumps(study.recipe), study.payload_frame, study.dt, key)
     if full in plants:
         return plants[full]
     nominal = nominal_robot(study)
@@ -71,7 +89,8 @@ def plant_for(study, key: tuple):
         friction.append(value)
     robot = nominal
     if payload != 0 or scale != 1 or any(friction):
-        robot = _modified(nominal, payload, scale, *friction)
+        frame = study.payload_frame or tip_frame(nominal)
+        robot = _modified(nominal, (payload, frame), scale, *friction)
     plant = PinocchioPlant(robot)
     for f in study.factors:
         if f.target == "condition":
@@ -159,18 +178,18 @@ def reference_for(study, member: dict, robot: Robot):
 
 def _modified(
     nominal: Robot,
-    payload: float,
+    payload: tuple,
     scale: float,
     viscous: float = 0.0,
     coulomb: float = 0.0,
 ) -> Robot:
-    model = nominal.model
-    last = model.names[model.njoints - 1]
+    """Return the plant's robot: ``payload`` is (mass [kg], frame)."""
+    mass, frame = payload
     robot = perturbed(
         nominal,
         mass_scale=scale,
-        payload=(payload, last) if payload else None,
-        name=f"{nominal.name}+payload{payload:g}kg*mass{scale:g}"
+        payload=payload if mass else None,
+        name=f"{nominal.name}+payload{mass:g}kg@{frame}*mass{scale:g}"
         f"+friction{viscous:g},{coulomb:g}",
     )
     robot.damping = nominal.damping + viscous

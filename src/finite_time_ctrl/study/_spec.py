@@ -8,6 +8,7 @@
     seeds = 2            # Monte-Carlo seeds per point
     seed = 2011
     initial_offset = 0.05  # [rad]
+    payload_frame = "panda_hand_tcp"  # default: the arm's tip
 
     [robot]
     name = "panda"
@@ -49,6 +50,7 @@ _TOP = {
     "seed",
     "initial_offset",
     "saturate",
+    "payload_frame",
     "chunk_size",
     "robot",
     "controllers",
@@ -100,6 +102,7 @@ def read_spec(path):
                 f"loguniform, normal; got {sorted(law)}"
             ) from None
     keys = ("name", "t_final", "dt", "seeds", "samples", "seed")
+    keys = (*keys, "payload_frame")
     kwargs = {k: spec[k] for k in (*keys, "initial_offset") if k in spec}
     try:
         study = Study(

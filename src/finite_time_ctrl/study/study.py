@@ -68,6 +68,9 @@ class Study:
         robot_options: Keyword arguments of ``load_robot``.
         saturate: Clip torques to the URDF effort limits (as
             ``simulate(saturate=True)``); adds ``saturation_fraction``.
+        payload_frame: The frame ``plant.payload_mass`` sits at (a link,
+            joint or any frame of the model); ``None``: the arm's tip,
+            :func:`~finite_time_ctrl.tip.tip_frame`.
         conditions: Real-condition options by name, beside the built-in
             ones (:data:`~finite_time_ctrl.study.conditions.BUILT_IN`): a
             :class:`~finite_time_ctrl.study.Condition` whose wrappers the
@@ -92,6 +95,7 @@ class Study:
     initial_offset: float = 0.0
     robot_options: dict = field(default_factory=dict)
     saturate: bool = False
+    payload_frame: str | None = None
     conditions: dict = field(default_factory=dict)
     name: str = "study"
 
@@ -140,6 +144,13 @@ class Study:
             raise SettingError(
                 f"t_final must be a positive integer multiple of dt; got "
                 f"t_final={self.t_final!r}, dt={self.dt!r}"
+            )
+        if self.payload_frame is not None and not (
+            isinstance(self.payload_frame, str) and self.payload_frame
+        ):
+            raise SettingError(
+                f"payload_frame must be the name of a frame of the robot "
+                f"(or None: its tip); got {self.payload_frame!r}"
             )
         _count(self.seeds, "seeds")
         if self.samples is not None:
@@ -328,6 +339,7 @@ class Study:
             "seed": self.seed,
             "initial_offset": self.initial_offset,
             "saturate": self.saturate,
+            "payload_frame": self.payload_frame,
             "conditions": sorted(self.conditions),
         }
 

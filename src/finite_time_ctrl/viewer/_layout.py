@@ -16,6 +16,7 @@ import pinocchio as pin
 from ..exceptions import SettingError, ShapeError
 from ..robot import Robot
 from ..rollout import Rollout
+from ..tip import tip_frame
 from . import _scene
 
 #: Pixel aspect ratio the camera is fitted for (a typical browser window).
@@ -138,7 +139,8 @@ def build(
         speed: Simulation seconds per wall-clock second, > 0.
         ghost: Draw a translucent robot at ``q_d``.
         traces: Draw the end-effector paths, desired and actual.
-        ee_frame: Frame traced; see :func:`_scene.default_ee_frame`.
+        ee_frame: Frame traced; the arm's tip
+            (:func:`~finite_time_ctrl.tip.tip_frame`) if ``None``.
 
     Raises:
         ShapeError: If a rollout does not match the robot.
@@ -150,7 +152,7 @@ def build(
     for label, r in named.items():
         check_rollout(robot, label, r)
     frames = [_scene.frame_indices(r.t, fps, speed) for r in named.values()]
-    ee = ee_frame or _scene.default_ee_frame(robot)
+    ee = ee_frame or tip_frame(robot)
     # Frame one robot first: every point its geometry and tip reach.
     clouds = []
     for r, idx in zip(named.values(), frames):

@@ -19,6 +19,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ..exceptions import ModelError, SettingError, ShapeError
 from ..robot import Robot
+from ..tip import tip_frame
 from ..validation import check_geometry_paths, check_mesh_paths
 
 #: RGBA of the translucent ghost drawn at the desired configuration.
@@ -123,24 +124,6 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
         ) from err
     check_geometry_paths(robot.urdf_path, robot.package_dirs, gm)
     return gm
-
-
-def default_ee_frame(robot: Robot) -> str:
-    """Name the frame traced as the end effector.
-
-    The body frame farthest from the world origin at the neutral
-    configuration: the tip of a serial arm (``tool`` on the paper's arm).
-    """
-    model, data = robot.model, robot.model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
-    best, best_d = model.frames[0].name, -1.0
-    for i, frame in enumerate(model.frames):
-        if frame.type != pin.FrameType.BODY:
-            continue
-        d = float(np.linalg.norm(data.oMf[i].translation))
-        if d > best_d + 1e-12:
-            best, best_d = frame.name, d
-    return best
 
 
 def check_frame(robot: Robot, frame: str) -> None:
@@ -270,7 +253,8 @@ def add_actor(
         label: Scene path of this actor.
         ghost: Also draw a translucent copy for the desired motion.
         offset: Base position in the scene, shape (3,), [m].
-        ee_frame: Frame to trace; :func:`default_ee_frame` if ``None``.
+        ee_frame: Frame to trace; the arm's tip
+            (:func:`~finite_time_ctrl.tip.tip_frame`) if ``None``.
 
     Raises:
         ModelError: If the robot has no drawable geometry or ``ee_frame``
@@ -290,7 +274,7 @@ def add_actor(
     T = np.eye(4)
     T[:3, 3] = offset
     vis[label].set_transform(T)
-    ee = ee_frame or default_ee_frame(robot)
+    ee = ee_frame or tip_frame(robot)
     check_frame(robot, ee)
     return Actor(label, robot, viz, ghost_viz, offset, ee)
 

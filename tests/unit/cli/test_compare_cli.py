@@ -209,6 +209,41 @@ Kd = 10.0
     assert settings["gains"]["idc"] == {"Kp": 20.0, "Kd": 10.0}
 
 
+def test_a_payload_sits_at_the_tip_unless_the_scenario_names_a_frame(
+    tmp_path,
+):
+    """1 kg at the tool loads the elbow with up to m g l2 = 12 N m of
+    gravity IDC does not know; 1 kg on the elbow's axis loads it only
+    through the shoulder's coupling. (The payload once sat on the last
+    joint in Pinocchio's order: the rotor's mimic joint, on the elbow's
+    axis, so the two scenarios looked alike.)"""
+    spec = tmp_path / "scenarios.toml"
+    spec.write_text(
+        """
+[scenarios.elbow]
+"plant.payload_mass" = 1.0
+payload_frame = "joint2"
+
+[scenarios.tip]
+"plant.payload_mass" = 1.0
+"""
+    )
+    out = tmp_path / "out"
+    argv = ["compare", "--scenarios-file", str(spec), "--controllers"]
+    code = main([*argv, "idc", "--seeds", "1", "--out", str(out), *SHORT])
+    assert code == 0
+    table = pd.read_parquet(out / "table.parquet").set_index(
+        ["scenario", "joint"]
+    )
+    elbow = table.loc[("elbow", "joint2"), "rms_e"]
+    tip = table.loc[("tip", "joint2"), "rms_e"]
+    assert tip > 3 * elbow, (tip, elbow)
+    settings = json.loads((out / "manifest.json").read_text())["settings"]
+    defined = {d["name"]: d for d in settings["scenario_definitions"]}
+    assert defined["elbow"]["payload_frame"] == "joint2"
+    assert "payload_frame" not in defined["tip"]
+
+
 def test_list_scenarios_prints_every_built_in_one(capsys):
     assert main(["compare", "--list-scenarios"]) == 0
     lines = capsys.readouterr().out.splitlines()

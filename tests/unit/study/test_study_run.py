@@ -74,6 +74,61 @@ def test_payload_and_mass_scale_change_the_plant_only(paper_arm):
     assert by.max()[(0.0, 1.0)] < by.max()[(1.5, 2.0)]
 
 
+#: The paper arm's link lengths in robots/paper_2dof.urdf [m]: shoulder
+#: to elbow, elbow to the tool frame at link 2's end.
+L1, L2 = 0.8103498542274052, 1.2587155963302752
+
+
+@pytest.mark.parametrize("frame", [None, "joint2"])
+def test_the_payload_sits_at_the_tip_or_at_the_frame_named(
+    paper_arm, rng, frame
+):
+    """A sphere of mass m, radius r at distance l from the elbow adds
+    m l^2 + I_s to the elbow's inertia (I_s = 2/5 m r^2) and the planar
+    two-link terms to the shoulder's; at the elbow itself only m l1^2 +
+    I_s to the shoulder and I_s to the elbow."""
+    m, r = 1.5, ftc.mismatch.PAYLOAD_RADIUS
+    study = Study(
+        robot="paper_2dof",
+        controllers={"idc": {"Kp": 50.0, "Kd": 25.0}},
+        factors=(Factor("plant.payload_mass", values=(m,)),),
+        trajectory={"kind": "paper"},
+        payload_frame=frame,
+    )
+    plant = plant_for(study, (("plant.payload_mass", m),))
+    spin = 0.4 * m * r**2
+    for q in rng.uniform(-np.pi, np.pi, size=(5, 2)):
+        added = plant.robot.mass_matrix(q) - paper_arm.mass_matrix(q)
+        c2 = np.cos(q[1])
+        if frame is None:  # the tip: the tool frame, L2 past the elbow
+            point = m * np.array(
+                [
+                    [L1**2 + L2**2 + 2 * L1 * L2 * c2, L2**2 + L1 * L2 * c2],
+                    [L2**2 + L1 * L2 * c2, L2**2],
+                ]
+            )
+        else:
+            point = m * np.array([[L1**2, 0.0], [0.0, 0.0]])
+        np.testing.assert_allclose(added, point + spin, atol=1e-12)
+
+
+def test_a_payload_frame_not_in_the_model_is_named():
+    with pytest.raises(SettingError, match="payload_frame must be the name"):
+        Study(robot="paper_2dof", controllers={"idc": {}}, payload_frame=3)
+    study = Study(
+        robot="paper_2dof",
+        controllers={"idc": {"Kp": 50.0, "Kd": 25.0}},
+        factors=(Factor("plant.payload_mass", values=(1.0,)),),
+        trajectory={"kind": "paper"},
+        t_final=0.01,
+        payload_frame="gripper",
+    )
+    with pytest.raises(
+        SettingError, match=r"payload_frame 'gripper' is not a frame.*tool"
+    ):
+        run_study(study, "in-process")
+
+
 def test_failed_members_are_rows_and_the_study_goes_on():
     study = Study(
         robot="paper_2dof",

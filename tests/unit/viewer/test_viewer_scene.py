@@ -46,10 +46,6 @@ def test_frame_rate_must_be_positive(bad):
         frame_indices(np.arange(10) * 1e-3, bad)
 
 
-def test_default_ee_frame_is_the_arm_tip(arm):
-    assert _scene.default_ee_frame(arm) == "tool"
-
-
 def test_tip_path_matches_planar_forward_kinematics(arm, rng):
     qs = rng.uniform(-np.pi, np.pi, size=(20, 2))
     got = _scene.frame_positions(arm, qs, "tool")
