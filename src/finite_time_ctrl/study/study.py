@@ -150,7 +150,8 @@ class Study:
         ):
             raise SettingError(
                 f"payload_frame must be the name of a frame of the robot "
-                f"(or None: its tip); got {self.payload_frame!r}"
+                f"(None, or omitted in a spec: the arm's tip); got "
+                f"{self.payload_frame!r}"
             )
         _count(self.seeds, "seeds")
         if self.samples is not None:
