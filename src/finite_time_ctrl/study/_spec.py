@@ -8,7 +8,7 @@
     seeds = 2            # Monte-Carlo seeds per point
     seed = 2011
     initial_offset = 0.05  # [rad]
-    payload_frame = "panda_hand_tcp"  # default: the arm's tip
+    payload_frame = "panda_hand"  # where payloads sit (default: the tip)
 
     [robot]
     name = "panda"
@@ -102,8 +102,8 @@ def read_spec(path):
                 f"loguniform, normal; got {sorted(law)}"
             ) from None
     keys = ("name", "t_final", "dt", "seeds", "samples", "seed")
-    keys = (*keys, "payload_frame")
-    kwargs = {k: spec[k] for k in (*keys, "initial_offset") if k in spec}
+    keys = (*keys, "initial_offset", "payload_frame")
+    kwargs = {k: spec[k] for k in keys if k in spec}
     try:
         study = Study(
             robot=name,

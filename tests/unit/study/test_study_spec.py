@@ -163,6 +163,9 @@ def test_toml_spec_gives_the_study(tmp_path):
     assert [f.name for f in study.factors] == ["gain.a1", "initial.offset"]
     assert study.factors[0].values == (0.4, 0.6)
     assert len(study.members()) == 4
+    assert study.payload_frame is None  # omitted: the arm's tip
+    path.write_text('payload_frame = "joint2"\n' + SPEC)
+    assert load_study(path).payload_frame == "joint2"
 
 
 @pytest.mark.parametrize(
