@@ -260,26 +260,14 @@ def _import_yourdfpy():
     yourdfpy imports trimesh, whose optional imports catch
     ``BaseException``: a Ctrl-C landing during that import is swallowed
     and leaves trimesh half-built, so the run fails later with an unrelated
-    TypeError. Held, the signal is delivered once the import is complete,
-    as the interrupt it is.
+    TypeError (or, for SIGTERM, the run goes on as if none came). Held,
+    the signal is delivered once the import is complete, as the interrupt
+    it is.
     """
-    import signal
-    import threading
+    from ._signals import interrupts_deferred
 
-    block = getattr(signal, "pthread_sigmask", None)
-    if (
-        block is None
-        or threading.current_thread() is not threading.main_thread()
-    ):
+    with interrupts_deferred():
         import yourdfpy
-
-        return yourdfpy
-    held = {signal.SIGINT, signal.SIGTERM}
-    previous = block(signal.SIG_BLOCK, held)
-    try:
-        import yourdfpy
-    finally:
-        block(signal.SIG_SETMASK, previous)
     return yourdfpy
 
 

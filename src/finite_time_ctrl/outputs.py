@@ -30,7 +30,6 @@ import hashlib
 import json
 import os
 import shutil
-import signal
 import socket
 import tempfile
 import time
@@ -38,6 +37,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
+from ._signals import interrupts_deferred
 from .exceptions import FiniteTimeCtrlError
 
 #: Name of the manifest, written last by :meth:`OutputDir.commit`.
@@ -274,7 +274,7 @@ class OutputDir:
             The manifest's path.
         """
         final = self.directory / MANIFEST
-        with _signals_held():
+        with interrupts_deferred():
             previous = output_status(self.directory).manifest or {}
             files = {
                 name: {"sha256": _sha256(p), "bytes": p.stat().st_size}
@@ -361,17 +361,6 @@ def _read_holder(fd) -> str:
         return f"{info['command']} (PID {int(info['pid'])})"
     except (OSError, ValueError, KeyError, TypeError):
         return "another process (its PID is not written yet)"
-
-
-@contextlib.contextmanager
-def _signals_held():
-    """Hold SIGINT and SIGTERM off (delivered on exit) in this thread."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _sha256(path: Path) -> str:

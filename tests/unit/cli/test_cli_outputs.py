@@ -84,11 +84,20 @@ def test_a_figure_that_is_not_finite_fails_the_run(
 
 # The first run's simulation waits until it is terminated, so the test
 # does not depend on how long a real rollout takes (the engine made a
-# "long" one finish before the second run had loaded its robot).
+# "long" one finish before the second run had loaded its robot). It waits
+# in short sleeps, as a rollout computes in short steps: a SIGTERM the
+# kernel delivers to another thread (numpy's BLAS pool) runs its Python
+# handler when the main thread next returns to Python, which one long
+# sleep would put off for an hour.
 _STILL_SIMULATING = """
 import importlib, sys, time
+
+def simulating(*args, **kwargs):
+    while True:
+        time.sleep(0.01)
+
 module = importlib.import_module("finite_time_ctrl.simulate")
-module.simulate = lambda *args, **kwargs: time.sleep(3600)
+module.simulate = simulating
 from finite_time_ctrl.cli import main
 sys.exit(main(sys.argv[1:]))
 """
