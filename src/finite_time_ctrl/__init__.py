@@ -3,44 +3,63 @@
 Model-based tracking controllers on Pinocchio's dynamics of any URDF: the
 finite-time inverse dynamics controller (FIDC) of [SuZheng2011]_ and the
 three controllers it is compared with.
+
+The names below are imported on first use (PEP 562 ``__getattr__``, as
+SciPy's subpackages are): ``import finite_time_ctrl`` costs nothing until
+a name is read, so the ``ftc`` command handles Ctrl-C from its first
+instruction instead of after Pinocchio's and NumPy's imports.
 """
 
-from . import design, integrators, metrics, plants, trajectories
-from ._sig import sig
+from __future__ import annotations
+
+import importlib
+
 from ._version import __version__
-from .comparison import compare
-from .controllers import (
-    CTSM,
-    FIDC,
-    IDC,
-    PID,
-    CFPDPlus,
-    Controller,
-    ImplicitCTSM,
-    InverseDynamicsController,
-    SampledFIDC,
-)
-from .exceptions import (
-    FiniteTimeCtrlError,
-    GainError,
-    LimitWarning,
-    ModelError,
-    ModelWarning,
-    RobotNotFoundError,
-    RolloutFileError,
-    SettingError,
-    ShapeError,
-    SimulationError,
-    TrajectoryError,
-    ViewerError,
-)
-from .limits import check_limits
-from .loading import load_robot
-from .plants import PinocchioPlant, Plant
-from .registry import known_robots
-from .robot import Robot
-from .rollout import Rollout
-from .simulate import simulate, simulate_batch
+
+#: ``typing.TYPE_CHECKING`` without importing typing (mypy reads the name).
+TYPE_CHECKING = False
+
+#: Each public name and the module it comes from (``None``: the name is a
+#: submodule of this package).
+_EXPORTS = {
+    "CFPDPlus": ".controllers",
+    "CTSM": ".controllers",
+    "Controller": ".controllers",
+    "FIDC": ".controllers",
+    "IDC": ".controllers",
+    "ImplicitCTSM": ".controllers",
+    "InverseDynamicsController": ".controllers",
+    "PID": ".controllers",
+    "SampledFIDC": ".controllers",
+    "FiniteTimeCtrlError": ".exceptions",
+    "GainError": ".exceptions",
+    "LimitWarning": ".exceptions",
+    "ModelError": ".exceptions",
+    "ModelWarning": ".exceptions",
+    "RobotNotFoundError": ".exceptions",
+    "RolloutFileError": ".exceptions",
+    "SettingError": ".exceptions",
+    "ShapeError": ".exceptions",
+    "SimulationError": ".exceptions",
+    "TrajectoryError": ".exceptions",
+    "ViewerError": ".exceptions",
+    "PinocchioPlant": ".plants",
+    "Plant": ".plants",
+    "Robot": ".robot",
+    "Rollout": ".rollout",
+    "check_limits": ".limits",
+    "compare": ".comparison",
+    "known_robots": ".registry",
+    "load_robot": ".loading",
+    "sig": "._sig",
+    "simulate": ".simulate",
+    "simulate_batch": ".simulate",
+    "design": None,
+    "integrators": None,
+    "metrics": None,
+    "plants": None,
+    "trajectories": None,
+}
 
 __all__ = [
     "CFPDPlus",
@@ -82,3 +101,59 @@ __all__ = [
     "simulate_batch",
     "trajectories",
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name on first use and keep it."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    source = _EXPORTS[name]
+    if source is None:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        value = getattr(importlib.import_module(source, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    """List the public names with the module's own."""
+    return sorted({*globals(), *_EXPORTS})
+
+
+if TYPE_CHECKING:  # what static tools see: the eager imports
+    from . import design, integrators, metrics, plants, trajectories
+    from ._sig import sig
+    from .comparison import compare
+    from .controllers import (
+        CTSM,
+        FIDC,
+        IDC,
+        PID,
+        CFPDPlus,
+        Controller,
+        ImplicitCTSM,
+        InverseDynamicsController,
+        SampledFIDC,
+    )
+    from .exceptions import (
+        FiniteTimeCtrlError,
+        GainError,
+        LimitWarning,
+        ModelError,
+        ModelWarning,
+        RobotNotFoundError,
+        RolloutFileError,
+        SettingError,
+        ShapeError,
+        SimulationError,
+        TrajectoryError,
+        ViewerError,
+    )
+    from .limits import check_limits
+    from .loading import load_robot
+    from .plants import PinocchioPlant, Plant
+    from .registry import known_robots
+    from .robot import Robot
+    from .rollout import Rollout
+    from .simulate import simulate, simulate_batch

@@ -58,6 +58,13 @@ class ViewerError(FiniteTimeCtrlError, OSError):
     """The viewer could not serve or draw (e.g. every port tried in use)."""
 
 
+class MissingPackageError(FiniteTimeCtrlError, ImportError):
+    """An optional package a feature needs is not installed.
+
+    The message names the feature and the command that installs it.
+    """
+
+
 class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
 
@@ -68,3 +75,8 @@ class LimitWarning(UserWarning):
 
 class EngineUnavailableWarning(RuntimeWarning):
     """The compiled engine cannot run here: rollouts use NumPy alone."""
+
+
+#: The warnings of this library: ``ftc`` prints each as one line,
+#: ``ftc COMMAND: warning: ...``, without Python's file and source line.
+WARNINGS = (ModelWarning, LimitWarning, EngineUnavailableWarning)

@@ -2,38 +2,39 @@
 
 Each subcommand lives in its own module with ``add_parser(subparsers)``
 registering it and setting ``func``; optional heavy imports stay inside the
-subcommand.
+subcommand. Importing this module costs little (the package imports its
+names on first use), and :func:`main` handles Ctrl-C, SIGTERM and a closed
+pipe from its first instruction, the subcommands' imports included.
 """
 
 from __future__ import annotations
 
-import argparse
+import importlib
+import os
 import signal
 import sys
 import threading
 
-from ..exceptions import FiniteTimeCtrlError
-from . import compare as _compare
-from . import design as _design
-from . import paper as _paper
-from . import robots as _robots
-from . import study as _study
-from . import track as _track
-from . import view as _view
-
+#: The subcommand modules, in ``--help`` order.
 _SUBCOMMANDS = (
-    _compare,
-    _design,
-    _paper,
-    _robots,
-    _study,
-    _track,
-    _view,
+    "compare",
+    "design",
+    "paper",
+    "robots",
+    "study",
+    "track",
+    "view",
 )
 
 
-def get_argument_parser() -> argparse.ArgumentParser:
-    """Return the parser of ``ftc`` and all its subcommands."""
+def get_argument_parser():
+    """Return the parser of ``ftc`` and all its subcommands.
+
+    Returns:
+        An ``argparse.ArgumentParser``.
+    """
+    import argparse
+
     parser = argparse.ArgumentParser(
         prog="ftc",
         description=(
@@ -48,8 +49,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for module in _SUBCOMMANDS:
-        module.add_parser(sub)
+    for name in _SUBCOMMANDS:
+        importlib.import_module(f".{name}", __name__).add_parser(sub)
     return parser
 
 
@@ -58,41 +59,112 @@ def main(argv=None) -> int:
 
     Errors of this library and of the file system (a missing file, an
     output path that is a file) are printed as one line on stderr with
-    exit status 2. Any other exception is a bug: one line says so and
-    where to report it, exit status 1; ``ftc --debug ...`` also prints
-    its traceback.
+    exit status 2, and so is a missing optional package (with the command
+    that installs it). Ctrl-C and SIGTERM, from the first instruction on,
+    are one line too (exit status 130 and 143); a reader that closes the
+    pipe (``ftc ... | head -1``) ends the run quietly (exit status 141, as
+    a process killed by SIGPIPE). Any other exception is a bug: one line
+    says so and where to report it, exit status 1; ``ftc --debug ...``
+    also prints its traceback.
     """
-    parser = get_argument_parser()
-    args = parser.parse_args(argv)
+    command = "ftc"
+    debug = argv is not None and "--debug" in argv
     try:
-        with _sigterm_interrupts():
-            return int(args.func(args) or 0)
-    except (FiniteTimeCtrlError, OSError) as err:
-        print(f"ftc {args.command}: error: {err}", file=sys.stderr)
-        return 2
+        with _sigterm_interrupts(), _one_line_warnings() as shown:
+            args = get_argument_parser().parse_args(argv)
+            command, debug = f"ftc {args.command}", args.debug
+            shown.command = command
+            return _run(args)
     except KeyboardInterrupt as err:
         terminated = isinstance(err, Terminated)
         what = "terminated (SIGTERM)" if terminated else "interrupted"
         detail = f": {err}" if str(err) else ""
-        print(f"ftc {args.command}: {what}{detail}", file=sys.stderr)
+        print(f"{command}: {what}{detail}", file=sys.stderr)
         return 128 + (signal.SIGTERM if terminated else signal.SIGINT)
+    except BrokenPipeError:
+        return _closed_pipe()
     except Exception as err:
-        if args.debug:
+        from .._optional import missing_package
+
+        missing = missing_package(err)
+        if missing is not None:
+            print(f"{command}: error: {missing}", file=sys.stderr)
+            return 2
+        if debug:
             import traceback
 
             traceback.print_exc()
         what = " ".join(str(err).split())
         report = (
             "This is a bug in finite_time_ctrl; please report it with the "
-            f"command line and the traceback of `ftc --debug {args.command} "
-            "...` (README, Contributing)"
+            f"command line and the traceback of `ftc --debug "
+            f"{command[4:] or 'COMMAND'} ...` (README, Contributing)"
         )
         print(
-            f"ftc {args.command}: internal error: {type(err).__name__}: "
+            f"{command}: internal error: {type(err).__name__}: "
             f"{what}. {report}",
             file=sys.stderr,
         )
         return 1
+
+
+def _run(args) -> int:
+    """Run the subcommand; a library or file-system error is exit 2."""
+    from ..exceptions import FiniteTimeCtrlError
+
+    try:
+        return int(args.func(args) or 0)
+    except BrokenPipeError:
+        raise
+    except (FiniteTimeCtrlError, OSError) as err:
+        print(f"ftc {args.command}: error: {err}", file=sys.stderr)
+        return 2
+
+
+def _closed_pipe() -> int:
+    """End quietly after the reader of stdout went away.
+
+    What is still buffered for stdout cannot be written; stdout is pointed
+    at ``/dev/null`` so that the interpreter's flush at exit does not
+    report the broken pipe a second time.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+    return 128 + signal.SIGPIPE
+
+
+class _one_line_warnings:
+    """Print this library's warnings as ``ftc COMMAND: warning: ...``.
+
+    The same line wherever the warning comes from (the engine's notice in
+    ``ftc paper`` as in ``ftc track``), without the file and source line
+    Python's own display adds. Other warnings keep Python's display.
+    """
+
+    command = "ftc"
+
+    def __enter__(self):
+        import warnings
+
+        self.old = warnings.showwarning
+        warnings.showwarning = self._show
+        return self
+
+    def _show(self, message, category, filename, lineno, file=None, line=None):
+        from ..exceptions import WARNINGS
+
+        if issubclass(category, WARNINGS):
+            print(f"{self.command}: warning: {message}", file=sys.stderr)
+        else:
+            self.old(message, category, filename, lineno, file, line)
+
+    def __exit__(self, *exc):
+        import warnings
+
+        warnings.showwarning = self.old
 
 
 class Terminated(KeyboardInterrupt):

@@ -18,13 +18,9 @@ INTEGRATORS = ("rk4", "euler", "implicit", "implicitfast")
 
 
 def _mujoco():
-    try:
-        import mujoco
-    except ImportError:
-        raise ImportError(
-            'MuJoCoPlant needs MuJoCo: pip install "finite_time_ctrl[mujoco]"'
-        ) from None
-    return mujoco
+    from .._optional import require
+
+    return require("mujoco", "MuJoCoPlant (ftc track --plant mujoco)")
 
 
 class MuJoCoPlant:
@@ -54,7 +50,8 @@ class MuJoCoPlant:
         integrator: One of :data:`INTEGRATORS`.
 
     Raises:
-        ImportError: If MuJoCo is not installed (the message says how).
+        MissingPackageError: If MuJoCo is not installed (an ImportError;
+            the message says how to install it).
         SettingError: If ``substeps`` or ``integrator`` is invalid.
         ModelError: If the robot has no URDF, has joints whose
             configuration is not a plain coordinate (continuous, mimic), or
