@@ -19,6 +19,7 @@ import threading
 _SUBCOMMANDS = (
     "compare",
     "design",
+    "doctor",
     "paper",
     "robots",
     "study",
