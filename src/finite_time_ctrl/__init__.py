@@ -13,6 +13,8 @@ instruction instead of after Pinocchio's and NumPy's imports.
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 
 from ._version import __version__
 
@@ -101,6 +103,28 @@ __all__ = [
     "simulate_batch",
     "trajectories",
 ]
+
+
+class _Package(types.ModuleType):
+    """The package module, keeping its public names over its submodules.
+
+    Importing a submodule binds it on its package: importing
+    ``finite_time_ctrl.simulate`` (the module) would hide ``simulate``
+    (the function) until then eagerly re-bound by ``from .simulate import
+    simulate``. Here such a binding is dropped, and ``__getattr__``
+    resolves the name as the public one, as the eager import did.
+    """
+
+    def __setattr__(self, name, value):
+        """Bind ``name``, unless it is a submodule hiding a public name."""
+        if _EXPORTS.get(name) is not None and isinstance(
+            value, types.ModuleType
+        ):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

@@ -63,3 +63,60 @@ def integer_at_least_one(value, name: str, owner: str) -> int:
             f"{owner}: {name} must be an integer >= 1; got {name}={value!r}"
         )
     return int(value)
+
+
+#: Most control periods a rollout may count: beyond 2**53, ``k * dt`` no
+#: longer names distinct instants in double precision.
+MAX_PERIODS = 2**53
+
+
+def real_array(value, name: str, error: type[Exception] = SettingError):
+    """Return ``value`` as a float array, or say it is not numbers.
+
+    Args:
+        value: A number or a nested sequence of numbers.
+        name: What it is, for the message (``"q0"``).
+        error: The error raised if it is not numbers.
+
+    Raises:
+        error: If NumPy cannot read it as real numbers (``"ab"``, a
+            complex number, an object); the message names it and shows it.
+    """
+    if isinstance(value, (str, bytes)):
+        raise error(f"{name} must be numbers; got the text {shown(value)}")
+    try:
+        out = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise error(f"{name} must be numbers; got {shown(value)}") from None
+    return out
+
+
+def shown(value, width: int = 60) -> str:
+    """Return ``repr(value)``, cut to ``width`` characters for a message."""
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def period_count(t_final: float, dt: float, names=("t_final", "dt")) -> int:
+    """Return ``round(t_final / dt)``, checking that it is countable.
+
+    Args:
+        t_final: Duration [s], finite and > 0.
+        dt: Control period [s], finite and > 0.
+        names: How the two are called where they were given, for the
+            message (``("--t-final", "--dt")`` on the command line).
+
+    Raises:
+        SettingError: If ``t_final / dt`` overflows or exceeds
+            :data:`MAX_PERIODS` (``dt=5e-324`` or ``t_final=1e308``).
+    """
+    ratio = t_final / dt
+    if not (math.isfinite(ratio) and ratio <= MAX_PERIODS):
+        t_name, dt_name = names
+        raise SettingError(
+            f"{t_name} / {dt_name} must be at most 2**53 periods (the "
+            f"instants k * dt a double tells apart); got {t_name}="
+            f"{t_final!r} s, {dt_name}={dt!r} s (ratio {ratio:.6g}): "
+            f"lengthen {dt_name} or shorten {t_name}"
+        )
+    return round(ratio)

@@ -17,7 +17,7 @@ import atexit
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 from .exceptions import SettingError
@@ -42,16 +42,27 @@ def search_dirs(package_dirs) -> tuple[str, ...]:
         SettingError: If a package name is empty, ``.``, ``..`` or holds a
             path separator, or a mapped folder is not a directory.
     """
-    if isinstance(package_dirs, Mapping):
+    if isinstance(package_dirs, (Mapping, str, os.PathLike)):
         package_dirs = [package_dirs]
-    elif isinstance(package_dirs, (str, os.PathLike)):
-        package_dirs = [package_dirs]
+    if isinstance(package_dirs, bytes) or not isinstance(
+        package_dirs, Iterable
+    ):
+        raise SettingError(
+            f"package_dirs must be a folder, a mapping {{package: folder}} "
+            f"or a sequence of them; got {type(package_dirs).__name__} "
+            f"{package_dirs!r}"
+        )
     out = []
     for item in package_dirs:
         if isinstance(item, Mapping):
             out.append(_staged(item))
+        elif isinstance(item, (str, os.PathLike)):
+            out.append(os.fspath(item))
         else:
-            out.append(str(item))
+            raise SettingError(
+                f"package_dirs: each entry is a folder or a mapping "
+                f"{{package: folder}}; got {type(item).__name__} {item!r}"
+            )
     return tuple(out)
 
 

@@ -69,6 +69,10 @@ class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
 
 
+class ViewerWarning(UserWarning):
+    """The viewer draws less than it was given (a mesh, failed samples)."""
+
+
 class LimitWarning(UserWarning):
     """A reference leaves the robot's position or velocity limits."""
 
@@ -79,4 +83,9 @@ class EngineUnavailableWarning(RuntimeWarning):
 
 #: The warnings of this library: ``ftc`` prints each as one line,
 #: ``ftc COMMAND: warning: ...``, without Python's file and source line.
-WARNINGS = (ModelWarning, LimitWarning, EngineUnavailableWarning)
+WARNINGS = (
+    ModelWarning,
+    LimitWarning,
+    ViewerWarning,
+    EngineUnavailableWarning,
+)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import difflib
 import functools
+import numbers
 import os
 import tempfile
 from pathlib import Path
@@ -20,11 +21,19 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ._checks import real_array, shown
 from ._packages import search_dirs
-from .exceptions import ModelError, RobotNotFoundError, ShapeError
+from .exceptions import (
+    ModelError,
+    RobotNotFoundError,
+    SettingError,
+    ShapeError,
+)
 from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
 from .validation import (
+    MAX_ARMATURE,
+    MAX_DAMPING,
     check_inertias_match,
     check_mesh_paths,
     check_model,
@@ -103,6 +112,7 @@ def load_robot(
         ShapeError: If ``q_locked``, ``viscous_friction`` or ``armature``
             has the wrong shape.
     """
+    _check_arguments(name_or_path, max_nv)
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
     elif isinstance(name_or_path, pin.Model):
@@ -123,13 +133,19 @@ def load_robot(
     _check_size(model, max_nv)
     if armature is not None:
         model.armature = np.array(model.armature, dtype=float) + (
-            _per_velocity(armature, model.nv, "armature", "kg m^2")
+            _per_velocity(
+                armature, model.nv, "armature", "kg m^2", MAX_ARMATURE
+            )
         )
     check_model(model, strict=strict)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
         damping = damping + _per_velocity(
-            viscous_friction, model.nv, "viscous_friction", "N m s/rad"
+            viscous_friction,
+            model.nv,
+            "viscous_friction",
+            "N m s/rad",
+            MAX_DAMPING,
         )
     # How to build this robot again: a Robot with mimic joints pickles
     # through it (Pinocchio cannot, see Robot.__getstate__).
@@ -156,9 +172,11 @@ def load_robot(
     )
 
 
-def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
-    """Return a scalar or (nv,) option as (nv,), finite and >= 0."""
-    f = np.asarray(value, dtype=float)
+def _per_velocity(
+    value, nv: int, name: str, unit: str, most: float
+) -> np.ndarray:
+    """Return a scalar or (nv,) option as (nv,), in [0, ``most``]."""
+    f = real_array(value, name, ModelError)
     if f.ndim == 0:
         f = np.full(nv, float(f))
     if f.shape != (nv,):
@@ -166,13 +184,38 @@ def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
             f"{name} has shape {f.shape} but the robot has nv={nv}; "
             f"expected a scalar or shape ({nv},)"
         )
-    if not np.all(np.isfinite(f) & (f >= 0)):
-        i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
+    good = np.isfinite(f) & (f >= 0) & (f <= most)
+    if not np.all(good):
+        i = int(np.argmax(~good))
         raise ModelError(
-            f"{name} must be finite and >= 0 [{unit}]; got "
+            f"{name} must lie in [0, {most:g}] [{unit}]; got "
             f"{name}[{i}]={float(f[i])!r}"
         )
     return f
+
+
+def _check_arguments(name_or_path, max_nv) -> None:
+    """Refuse a robot argument or ``max_nv`` of the wrong kind.
+
+    Raises:
+        SettingError: Naming the argument, what it takes and what it got.
+    """
+    if not isinstance(
+        name_or_path, (str, os.PathLike, pin.Model, pin.RobotWrapper)
+    ):
+        raise SettingError(
+            f"load_robot takes a robot name, the path of a URDF file, a "
+            f"pin.Model or a pin.RobotWrapper; got "
+            f"{type(name_or_path).__name__} {shown(name_or_path)}"
+        )
+    if (
+        isinstance(max_nv, bool)
+        or not isinstance(max_nv, numbers.Integral)
+        or max_nv < 1
+    ):
+        raise SettingError(
+            f"max_nv must be an integer >= 1; got max_nv={shown(max_nv)}"
+        )
 
 
 def _check_size(model: pin.Model, max_nv: int) -> None:
@@ -338,7 +381,7 @@ def _lock(model: pin.Model, names, q_locked) -> pin.Model:
             )
     if q_locked is None:
         q_locked = pin.neutral(model)
-    q_locked = np.asarray(q_locked, dtype=float)
+    q_locked = real_array(q_locked, "q_locked", ShapeError)
     if q_locked.shape != (model.nq,):
         raise ShapeError(
             f"q_locked has shape {q_locked.shape} but the full model has "

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .exceptions import SettingError
+from ._checks import positive_number
 from .rollout import Rollout
 
 #: Tolerances [rad] of the settling times reported by :func:`joint_metrics`.
@@ -29,8 +29,7 @@ def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
     Raises:
         SettingError: If ``tol`` is not a number > 0.
     """
-    if not (np.isfinite(tol) and tol > 0):
-        raise SettingError(f"tol must be a finite number > 0; got tol={tol!r}")
+    positive_number(tol, "tol", "[rad or m]")
     inside = np.abs(rollout.e) < tol
     out = []
     for j in range(inside.shape[1]):

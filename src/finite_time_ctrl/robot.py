@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ._checks import real_array
 from ._threads import batch_threads
 from .exceptions import ModelError, ShapeError
 from .validation import refuse_floating_base
@@ -557,7 +558,7 @@ class Robot:
 
     @staticmethod
     def _vector(x, n, name, size_name="nv") -> np.ndarray:
-        x = np.asarray(x, dtype=float)
+        x = real_array(x, name)
         if x.shape != (n,):
             raise ShapeError(
                 f"{name} has shape {x.shape} but the robot has "
@@ -568,7 +569,7 @@ class Robot:
     @staticmethod
     def _rows(x, n, name, size_name, n_rows=None) -> np.ndarray:
         """Return ``x`` as float rows (N, n): one state or a batch."""
-        x = np.asarray(x, dtype=float)
+        x = real_array(x, name)
         rows = x[None] if x.ndim == 1 else x
         want = "N" if n_rows is None else str(n_rows)
         if (

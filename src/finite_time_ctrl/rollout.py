@@ -21,7 +21,8 @@ STATUS_MESSAGES = {
     -1: "the rollout failed before t_final",
 }
 
-_ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
+#: The arrays every rollout holds, each with N rows.
+ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
 
 
 @dataclass(eq=False)
@@ -127,7 +128,7 @@ class Rollout:
             "message": self.message,
             "format": 1,
         }
-        arrays = {name: getattr(self, name) for name in _ARRAYS}
+        arrays = {name: getattr(self, name) for name in ARRAYS}
         if self.saturated is not None:
             arrays["saturated"] = self.saturated
         meta_array = np.array(json.dumps(meta))
@@ -164,7 +165,7 @@ class Rollout:
 
         if max_bytes is None:
             max_bytes = MAX_ROLLOUT_BYTES
-        return cls(**read_rollout(path, _ARRAYS, max_bytes))
+        return cls(**read_rollout(path, ARRAYS, max_bytes))
 
     def __repr__(self) -> str:
         """Summarise the rollout."""

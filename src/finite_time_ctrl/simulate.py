@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._checks import positive_number
+from ._checks import period_count, positive_number, real_array
 from ._loop import run_loop
 from ._members import batch_law
 from ._memory import check_memory
@@ -111,7 +111,7 @@ def simulate(
         TrajectoryError: If ``check_limits="error"`` and the reference
             leaves the limits.
     """
-    q0 = np.asarray(q0, dtype=float)
+    q0 = real_array(q0, "q0")
     if q0.ndim != 1:
         raise ShapeError(
             f"q0 has shape {q0.shape}; simulate takes one initial state "
@@ -122,7 +122,7 @@ def simulate(
         controller,
         trajectory,
         q0[None],
-        None if v0 is None else np.asarray(v0, dtype=float)[None],
+        None if v0 is None else real_array(v0, "v0")[None],
         t_final=t_final,
         dt=dt,
         substeps=substeps,
@@ -322,7 +322,7 @@ def _simulate(
         _check_sizes("the trajectory", tr, plant)
     dt = _positive_number(dt, "dt")
     t_final = _positive_number(t_final, "t_final")
-    n_steps = round(t_final / dt)
+    n_steps = period_count(t_final, dt)
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * t_final:
         raise SettingError(
             f"t_final must be a positive integer multiple of dt; got "
@@ -544,7 +544,7 @@ def _check_reference_limits(robot, trajectories, n_steps, dt, action):
 
 
 def _initial_states(x, size, name, size_name, single):
-    x = np.asarray(x, dtype=float)
+    x = real_array(x, name)
     if x.ndim != 2 or x.shape[1] != size:
         shown = x[0].shape if single and x.ndim == 2 else x.shape
         want = f"({size},)" if single else f"(N, {size})"

@@ -21,3 +21,26 @@ def test_an_unknown_name_is_an_attribute_error():
         assert "no_such_name" in str(err)
     else:
         raise AssertionError("no AttributeError")
+
+
+def test_a_submodule_never_hides_the_public_name_it_shares():
+    """``finite_time_ctrl.simulate`` is the function, imported or not."""
+    import importlib
+    import subprocess
+    import sys
+
+    importlib.import_module("finite_time_ctrl.simulate")
+    assert callable(ftc.simulate) and ftc.simulate.__name__ == "simulate"
+    # In a fresh interpreter, the submodule imported first.
+    code = (
+        "import finite_time_ctrl.simulate, finite_time_ctrl as f; "
+        "print(f.simulate.__name__, type(f.simulate).__name__)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+    )
+    assert done.stdout.split() == ["simulate", "function"]

@@ -142,7 +142,9 @@ class _one_line_warnings:
 
     The same line wherever the warning comes from (the engine's notice in
     ``ftc paper`` as in ``ftc track``), without the file and source line
-    Python's own display adds. Other warnings keep Python's display.
+    Python's own display adds, and each time it is raised: they are
+    messages to the user of the command, never errors or hidden (whatever
+    filters the process set). Other warnings keep Python's display.
     """
 
     command = "ftc"
@@ -150,6 +152,12 @@ class _one_line_warnings:
     def __enter__(self):
         import warnings
 
+        from ..exceptions import WARNINGS
+
+        self._saved = warnings.catch_warnings()
+        self._saved.__enter__()
+        for category in WARNINGS:
+            warnings.simplefilter("always", category)
         self.old = warnings.showwarning
         warnings.showwarning = self._show
         return self
@@ -163,9 +171,7 @@ class _one_line_warnings:
             self.old(message, category, filename, lineno, file, line)
 
     def __exit__(self, *exc):
-        import warnings
-
-        warnings.showwarning = self.old
+        self._saved.__exit__(*exc)
 
 
 class Terminated(KeyboardInterrupt):

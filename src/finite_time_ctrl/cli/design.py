@@ -152,6 +152,7 @@ def _design_into(out, args) -> dict:
     import numpy as np
 
     from .. import design
+    from .._checks import MAX_PERIODS, period_count
     from ..exceptions import SettingError
     from ..metrics import settling_time
     from ..simulate import simulate
@@ -170,7 +171,17 @@ def _design_into(out, args) -> dict:
     q0 = robot.integrate(q_ref0, np.minimum(args.initial_offset, 0.25 * span))
     T_star = args.settle
     t_final = 2.0 * T_star + 1.0 if args.t_final is None else args.t_final
-    n = round(t_final / args.dt)
+    if args.t_final is not None:
+        n = period_count(t_final, args.dt, ("--t-final", "--dt"))
+    elif not t_final / args.dt <= MAX_PERIODS:
+        raise SettingError(
+            f"--settle {T_star:g} asks for a verification over 2 T* + 1 = "
+            f"{t_final:g} s, more than 2**53 periods of --dt {args.dt:g} s "
+            f"(the instants k * dt a double tells apart); shorten --settle "
+            f"or give --t-final"
+        )
+    else:
+        n = round(t_final / args.dt)
     t_final = n * args.dt
     if t_final <= T_star:
         raise SettingError(

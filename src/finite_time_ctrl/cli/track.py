@@ -304,7 +304,9 @@ def _check_numbers(args) -> None:
     Raises:
         SettingError: The option, the range and the value.
     """
+    from .._checks import period_count
     from ..exceptions import SettingError
+    from ..validation import MAX_DAMPING
 
     checks = [
         ("--dt", args.dt, "> 0 [s]", lambda x: x > 0),
@@ -317,13 +319,19 @@ def _check_numbers(args) -> None:
         )
     if args.friction is not None:
         checks.append(
-            ("--friction", args.friction, ">= 0 [N m s/rad]", lambda x: x >= 0)
+            (
+                "--friction",
+                args.friction,
+                f"in [0, {MAX_DAMPING:g}] [N m s/rad]",
+                lambda x: 0 <= x <= MAX_DAMPING,
+            )
         )
     for option, value, want, ok in checks:
         if not math.isfinite(value) or (ok is not None and not ok(value)):
             raise SettingError(
                 f"{option} must be a finite number {want}; got {value!r}"
             )
+    period_count(args.t_final, args.dt, ("--t-final", "--dt"))
 
 
 def _manifest_settings(args) -> dict:

@@ -72,9 +72,10 @@ class Scenario:
                 f"scenario {self.name!r}: factors must be a table of "
                 f"factor = value; got {self.factors!r}"
             )
-        self.study_factors()  # raises on a bad factor
+        # The disturbance first: the factors include its amplitude.
         if self.disturbance is not None:
             self._check_disturbance()
+        self.study_factors()  # raises on a bad factor
 
     def _check_disturbance(self):
         d = self.disturbance

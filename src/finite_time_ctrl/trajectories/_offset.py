@@ -22,6 +22,7 @@ import abc
 import numpy as np
 import pinocchio as pin
 
+from .._checks import real_array
 from ..exceptions import ShapeError, TrajectoryError
 from .base import Trajectory
 
@@ -58,7 +59,7 @@ class OffsetTrajectory(Trajectory):
         self._euclidean = robot.is_euclidean
         if base is None:
             base = robot.neutral()
-        base = np.asarray(base, dtype=float)
+        base = real_array(base, "the base configuration", TrajectoryError)
         if base.shape != (self.nq,):
             raise ShapeError(
                 f"the base configuration has shape {base.shape} but the "
@@ -68,7 +69,7 @@ class OffsetTrajectory(Trajectory):
 
     def _vector(self, x, name) -> np.ndarray:
         """Return ``x`` broadcast to shape (nv,), checking the shape."""
-        arr = np.asarray(x, dtype=float)
+        arr = real_array(x, name, TrajectoryError)
         if arr.ndim == 0:
             arr = np.full(self.nv, float(arr))
         if arr.shape != (self.nv,):

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import ShapeError
+from .._checks import real_array
+from ..exceptions import ShapeError, TrajectoryError
 from .base import Trajectory
 
 
@@ -40,12 +41,24 @@ class PaperTrajectory(Trajectory):
         self, amplitude=(1.57, 1.2), frequency=(2.0, 3.0), c=0.05, center=None
     ):
         """Store the parameters of Eq. (16)."""
-        self.amplitude = np.asarray(amplitude, dtype=float)
-        self.frequency = np.asarray(frequency, dtype=float)
-        self.c = float(c)
+        self.amplitude = real_array(amplitude, "amplitude", TrajectoryError)
+        self.frequency = real_array(frequency, "frequency", TrajectoryError)
         self.nq = self.nv = self.amplitude.size
         center = np.zeros(self.nq) if center is None else center
-        self.center = np.asarray(center, dtype=float)
+        self.center = real_array(center, "center", TrajectoryError)
+        for name in ("amplitude", "frequency", "center"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise TrajectoryError(
+                    f"PaperTrajectory: {name} must be finite; got "
+                    f"{getattr(self, name).tolist()}"
+                )
+        c_value = real_array(c, "c", TrajectoryError)
+        if c_value.ndim != 0 or not (np.isfinite(c_value) and c_value >= 0):
+            raise TrajectoryError(
+                f"PaperTrajectory: c must be a finite number >= 0 [1/s^3]; "
+                f"got c={c!r}"
+            )
+        self.c = float(c_value)
         for name in ("frequency", "center"):
             if getattr(self, name).shape != self.amplitude.shape:
                 raise ShapeError(

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
+import math
+import numbers
 
+from .._checks import real_array
 from ..exceptions import TrajectoryError
 from ._offset import OffsetTrajectory
 
@@ -52,13 +54,18 @@ class Quintic(OffsetTrajectory):
         if (q_end is None) == (offset is None):
             raise TrajectoryError("give exactly one of q_end and offset")
         if offset is None:
-            q_end = np.asarray(q_end, dtype=float)
+            q_end = real_array(q_end, "q_end", TrajectoryError)
             robot._vector(q_end, robot.nq, "q_end", "nq")
             offset = robot.difference(self.base, q_end)
         self.offset = self._vector(offset, "offset")
-        if not (np.isfinite(duration) and duration > 0):
+        if not (_real(duration) and math.isfinite(duration) and duration > 0):
             raise TrajectoryError(
                 f"duration must be a finite number > 0 [s]; got {duration!r}"
+            )
+        if not (_real(t_start) and math.isfinite(t_start + duration)):
+            raise TrajectoryError(
+                f"t_start and t_start + duration must be finite numbers "
+                f"[s]; got t_start={t_start!r}, duration={duration!r}"
             )
         self.duration = float(duration)
         self.t_start = float(t_start)
@@ -79,3 +86,8 @@ class Quintic(OffsetTrajectory):
             f"offset={self.offset.tolist()}, duration={self.duration}, "
             f"t_start={self.t_start})"
         )
+
+
+def _real(x) -> bool:
+    """Whether ``x`` is a real number (a bool is not)."""
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)

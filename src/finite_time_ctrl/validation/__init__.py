@@ -17,6 +17,8 @@ from ._rules import (
     INERTIA_REL_TOL,
     JOINT_TYPES,
     MASS_MATRIX_REL_TOL,
+    MAX_ARMATURE,
+    MAX_DAMPING,
     N_MASS_MATRIX_SAMPLES,
     inertia_violation,
 )
@@ -31,6 +33,8 @@ __all__ = [
     "INERTIA_REL_TOL",
     "JOINT_TYPES",
     "MASS_MATRIX_REL_TOL",
+    "MAX_ARMATURE",
+    "MAX_DAMPING",
     "N_MASS_MATRIX_SAMPLES",
     "check_geometry_paths",
     "check_inertias_match",

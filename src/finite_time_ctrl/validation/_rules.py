@@ -24,6 +24,15 @@ AXIS_NORM_TOL = 1e-3
 #: semi-definiteness, relative to the inertia's trace: a file rounding its
 #: inertias to 5 significant digits is off by up to 5e-5 of the trace.
 INERTIA_REL_TOL = 1e-4
+#: Largest viscous damping accepted, from a URDF's ``<dynamics damping>``
+#: or ``load_robot(viscous_friction=)`` (``ftc track --friction``)
+#: [N m s/rad]: it relaxes a 1 kg m^2 link in a nanosecond, beyond any
+#: joint; far above it the relaxation rate M(q)^-1 D and the torques D q'
+#: overflow double precision (1e308 made the rate NaN).
+MAX_DAMPING = 1e9
+#: Largest armature accepted (``load_robot(armature=)``, ``ftc track
+#: --armature``) [kg m^2]: a 1000-tonne flywheel of 1 m radius.
+MAX_ARMATURE = 1e9
 #: Smallest eigenvalue of M(q) accepted, relative to its largest.
 MASS_MATRIX_REL_TOL = 1e-12
 #: Configurations at which M(q) is checked (plus the neutral one).

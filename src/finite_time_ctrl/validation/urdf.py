@@ -10,7 +10,13 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import ModelError
-from ._rules import AXIS_NORM_TOL, JOINT_TYPES, inertia_violation, welded
+from ._rules import (
+    AXIS_NORM_TOL,
+    JOINT_TYPES,
+    MAX_DAMPING,
+    inertia_violation,
+    welded,
+)
 from ._rules import report as _report
 
 _NUMERIC = {
@@ -289,6 +295,12 @@ def _check_dynamics(where, dynamics, strict):
             raise ModelError(
                 f"{where} has <dynamics {key}={val!r}>; it must be a finite "
                 f"number >= 0"
+            )
+        if key == "damping" and val > MAX_DAMPING:
+            raise ModelError(
+                f"{where} has <dynamics damping={val!r}>; it must lie in "
+                f"[0, {MAX_DAMPING:g}] N m s/rad (it relaxes a 1 kg m^2 "
+                f"link in a nanosecond at the bound)"
             )
         if val < 0:
             _report(

@@ -7,15 +7,17 @@ frames them all.
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import SettingError, ShapeError
+from ..exceptions import SettingError, ShapeError, ViewerWarning
 from ..robot import Robot
-from ..rollout import Rollout
+from ..rollout import ARRAYS, Rollout
 from ..tip import tip_frame
 from . import _scene
 
@@ -86,6 +88,41 @@ def check_rollout(robot: Robot, label: str, rollout: Rollout) -> None:
         )
 
 
+def finite_part(label: str, rollout: Rollout) -> Rollout:
+    """Return the samples of ``rollout`` that can be drawn.
+
+    A failed rollout may end in non-finite positions (the plant
+    diverged); they are cut off with a
+    :class:`~finite_time_ctrl.exceptions.ViewerWarning` that says from
+    when, and the samples before are drawn.
+
+    Raises:
+        ShapeError: If not even the first sample is finite.
+    """
+    finite = np.isfinite(rollout.q).all(axis=1) & np.isfinite(rollout.q_d).all(
+        axis=1
+    )
+    if finite.all():
+        return rollout
+    k = int(np.argmin(finite))
+    if k == 0:
+        raise ShapeError(
+            f"rollout {label!r}: its first sample holds non-finite "
+            f"positions; there is nothing to draw"
+        )
+    warnings.warn(
+        f"rollout {label!r}: the positions are not finite from "
+        f"t={rollout.t[k]:.6g} s on ({rollout.message}); drawing the "
+        f"{k} samples before",
+        ViewerWarning,
+        stacklevel=3,
+    )
+    cut = {name: getattr(rollout, name)[:k] for name in ARRAYS}
+    if rollout.saturated is not None:
+        cut["saturated"] = rollout.saturated[:k]
+    return dataclasses.replace(rollout, **cut)
+
+
 @dataclass
 class Layout:
     """Actors in a scene, the frames each one shows, and the camera.
@@ -151,6 +188,7 @@ def build(
     named = as_rollout_dict(rollouts)
     for label, r in named.items():
         check_rollout(robot, label, r)
+    named = {label: finite_part(label, r) for label, r in named.items()}
     frames = [_scene.frame_indices(r.t, fps, speed) for r in named.values()]
     ee = ee_frame or tip_frame(robot)
     # Frame one robot first: every point its geometry and tip reach.

@@ -18,6 +18,24 @@ CASES = [
     (["track", "pnda"], r"did you mean panda"),
     (["view", "no_such_rollout.npz"], r"no_such_rollout\.npz"),
     (["paper", "--no-figures", "--out", "a_file"], r"File exists.*a_file"),
+    # Issue 22: each was an internal error (an OverflowError, or NaN from
+    # the damping's relaxation rate).
+    (
+        ["track", "paper_2dof", "--dt", "5e-324"],
+        r"--t-final / --dt must be at most 2\*\*53 periods.*--dt=5e-324",
+    ),
+    (
+        ["track", "paper_2dof", "--t-final", "1e308"],
+        r"--t-final / --dt must be at most 2\*\*53 periods.*1e\+308",
+    ),
+    (
+        ["track", "paper_2dof", "--friction", "1e308"],
+        r"--friction must be a finite number in \[0, 1e\+09\]",
+    ),
+    (
+        ["design", "paper_2dof", "--settle", "1e308", "--out", "o"],
+        r"--settle 1e\+308 asks for a verification over 2 T\* \+ 1 = inf s",
+    ),
 ]
 
 

@@ -163,3 +163,36 @@ def test_view_serves_the_printed_url_and_leaves_nothing(
     assert port_is_free(port)
     with pytest.raises(OSError):
         urllib.request.urlopen(url, timeout=2)
+
+
+def test_view_of_a_failed_rollout_draws_its_finite_samples(tmp_path, capsys):
+    """Issue 22: NaN positions ended in an internal LinAlgError."""
+    arm = ftc.load_robot("paper_2dof")
+    r = paper_rollout(arm, "FIDC", t_final=0.5)
+    r.q[200:] = np.nan
+    r.fail("the plant diverged at t=0.2 s (a test)")
+    path = r.save(tmp_path / "failed.npz")
+    out = tmp_path / "failed.html"
+    assert main(["view", str(path), "--html", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert (
+        "ftc view: warning: rollout 'failed': the positions are not finite "
+        "from t=0.2 s on (the plant diverged at t=0.2 s (a test)); drawing "
+        "the 200 samples before" in err
+    )
+    assert out.is_file()
+
+
+def test_view_of_a_rollout_without_a_finite_sample_is_one_line(
+    tmp_path, capsys
+):
+    arm = ftc.load_robot("paper_2dof")
+    r = paper_rollout(arm, "FIDC", t_final=0.1)
+    r.q[:] = np.nan
+    r.fail("diverged at once (a test)")
+    path = r.save(tmp_path / "nan.npz")
+    assert main(["view", str(path), "--html", str(tmp_path / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert "its first sample holds non-finite positions" in err
+    assert err.count("\n") == 1

@@ -156,6 +156,11 @@ def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
             '[scenarios.tuned]\n"gain.Kp" = 20.0\n',
             "scenario 'tuned': factor 'gain.Kp': a scenario sets plant.*",
         ),
+        # Issue 22: an internal TypeError before.
+        (
+            '[scenarios.big]\ndisturbance = "big"\n',
+            "scenario 'big': disturbance must be a table; got 'big'",
+        ),
     ],
 )
 def test_a_bad_scenario_file_exits_2_naming_the_culprit(
