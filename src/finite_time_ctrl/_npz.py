@@ -68,17 +68,23 @@ class NpzArchive:
         what: Noun for messages, e.g. ``"rollout"``.
 
     Raises:
-        error: If the file is not a zip archive of ``.npy`` members.
+        FileNotFoundError: If there is no such file.
+        error: If the file is not a regular file (a device, a FIFO) or
+            not a zip archive of ``.npy`` members.
     """
 
     def __init__(self, path, error, what: str):
         """Open the archive and read its table of contents."""
+        from ._user_files import open_regular
+
         self.path = Path(path)
         self.error = error
         self.what = what
+        self._file = open_regular(self.path, what, error)
         try:
-            self._zip = zipfile.ZipFile(self.path)
+            self._zip = zipfile.ZipFile(self._file)
         except _READ_ERRORS as err:
+            self._file.close()
             raise self._fail(
                 f"not a .npz (zip) archive ({type(err).__name__}: {err})"
             ) from None
@@ -95,6 +101,7 @@ class NpzArchive:
     def __exit__(self, *exc):
         """Close the file."""
         self._zip.close()
+        self._file.close()
 
     def _fail(self, reason: str) -> Exception:
         return self.error(f"{self.path}: {reason}; expected a {self.what}")

@@ -239,8 +239,10 @@ def _resolve(name_or_path):
         or os.sep in key
     )
     if is_pathlike or path.is_file():
-        if not path.is_file():
+        if not path.exists():
             raise RobotNotFoundError(f"URDF file not found: {path}")
+        # Anything else that exists (a directory, a device, a FIFO) is
+        # refused by name when it is opened (parse_urdf_xml).
         return path, path.stem, ()
     entry = find_robot(key)
     return entry.urdf, entry.name, entry.package_dirs

@@ -68,8 +68,15 @@ def write(tmp_path: Path, text: str, name="arm.urdf") -> Path:
     return path
 
 
-def chain_urdf(n: int) -> str:
-    """Return the URDF text of an n-link revolute chain (0.1 kg links)."""
+def chain_urdf(n: int, branch: int | None = None, kind="revolute") -> str:
+    """Return the URDF text of an n-link chain (0.1 kg links).
+
+    Args:
+        n: Links (and joints).
+        branch: If given, the links form chains of this many links, each
+            from the base: a tree ``branch`` joints deep.
+        kind: The joints' type.
+    """
     parts = [
         '<?xml version="1.0"?>',
         '<robot name="chain">',
@@ -77,13 +84,15 @@ def chain_urdf(n: int) -> str:
     ]
     prev = "base"
     for i in range(n):
+        if branch is not None and i % branch == 0:
+            prev = "base"
         parts.append(
             f'<link name="l{i}"><inertial><origin xyz="0 0 -0.05"/>'
             '<mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" '
             'iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>'
         )
         parts.append(
-            f'<joint name="j{i}" type="revolute"><parent link="{prev}"/>'
+            f'<joint name="j{i}" type="{kind}"><parent link="{prev}"/>'
             f'<child link="l{i}"/><origin xyz="0 0 -0.1"/>'
             '<axis xyz="0 1 0"/>'
             '<limit lower="-1" upper="1" effort="10" velocity="1"/></joint>'

@@ -53,5 +53,7 @@ def test_text_is_utf8_a_byte_order_mark_dropped(tmp_path):
 
 
 def test_a_folder_is_not_a_file(tmp_path):
-    with pytest.raises(FileNotFoundError, match="study spec not found"):
+    with pytest.raises(
+        SettingError, match="a study spec is a regular file; got a directory"
+    ):
         read_text(tmp_path, "study spec")

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from .._npz import NpzArchive, check_real
+from .._user_files import read_bytes
 from ..exceptions import ShapeError, TrajectoryError
 from ._cubic import cubic_evaluate, cubic_moments
 from ._offset import OffsetTrajectory, offsets_between
@@ -100,19 +102,10 @@ class SampledTrajectory(OffsetTrajectory):
             ShapeError: If ``q`` has the wrong number of columns.
         """
         path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"trajectory file not found: {path}")
         if path.suffix.lower() == ".npz":
             t, q, lines = _read_npz(path, max_bytes)
         else:
-            size = path.stat().st_size
-            if size > max_bytes:
-                raise TrajectoryError(
-                    f"{path}: the file has {size} bytes, more than the "
-                    f"limit of {max_bytes} bytes; pass max_bytes= to read "
-                    "it, or decimate the samples"
-                )
-            t, q, lines = _read_csv(path, {robot.nq, robot.nv})
+            t, q, lines = _read_csv(path, {robot.nq, robot.nv}, max_bytes)
         try:
             traj = cls(robot, t, q, _lines=lines)
         except (TrajectoryError, ShapeError) as err:
@@ -161,11 +154,18 @@ def _read_npz(path, max_bytes):
     return t, q, None
 
 
-def _read_csv(path, widths):
+def _read_csv(path, widths, max_bytes):
     rows, lines = [], []
+    data = read_bytes(
+        path,
+        "trajectory file",
+        TrajectoryError,
+        max_bytes,
+        "; pass max_bytes= to read it, or decimate the samples",
+    )
     try:
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            _parse_csv(path, handle, widths, rows, lines)
+        text = data.decode("utf-8-sig")
+        _parse_csv(path, io.StringIO(text, newline=""), widths, rows, lines)
     except UnicodeDecodeError as err:
         raise TrajectoryError(
             f"{path}: not UTF-8 text (byte {err.start}: {err.reason}); a "

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._user_files import open_regular
 from ..exceptions import ModelError
 from ._rules import (
     AXIS_NORM_TOL,
@@ -28,6 +29,19 @@ _NUMERIC = {
 }
 
 
+#: Largest URDF file read [bytes]: a URDF with its meshes in other files
+#: is at most a few MB; this is far beyond.
+MAX_URDF_BYTES = 16 * 2**20
+#: Most links a URDF may have: a 16-joint hand on an arm has about 30.
+MAX_LINKS = 10_000
+#: Deepest tree accepted, in joints from the root link to a link. urdfdom
+#: and Pinocchio build the tree recursively, about 2.2 kB of C stack per
+#: level: a chain crashed the process (SIGSEGV, no Python error) from
+#: about 3750 levels under an 8 MB stack limit and 950 under 2 MB
+#: (measured with pin 4.1). 256 levels need about 0.6 MB, a margin of
+#: 3.7 below the smallest stack measured; real arms are 6 to 20 deep.
+MAX_DEPTH = 256
+
 _REQUIRED = {
     "mass": ("value",),
     "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
@@ -38,15 +52,23 @@ _VECTORS = {"origin": ("xyz", "rpy"), "axis": ("xyz",)}
 def parse_urdf_xml(path: Path) -> ET.Element:
     """Return the ``<robot>`` element of a URDF, strictly parsed.
 
+    The file must be a regular file of at most :data:`MAX_URDF_BYTES`,
+    with at most :data:`MAX_LINKS` links and a tree at most
+    :data:`MAX_DEPTH` joints deep: all checked before Pinocchio sees it.
+
     Args:
         path: The URDF file.
 
     Raises:
-        ModelError: If the XML is malformed (with line and column), the root
-            is not ``<robot>``, or a numeric attribute is not a number.
+        FileNotFoundError: If there is no such file.
+        ModelError: If it is not a regular file or too large, the XML is
+            malformed (with line and column), the root is not ``<robot>``,
+            a numeric attribute is not a number, or the tree has too many
+            links or is too deep.
     """
     try:
-        root = ET.parse(path).getroot()
+        with open_regular(path, "URDF", ModelError, MAX_URDF_BYTES) as f:
+            root = ET.parse(f).getroot()
     except ET.ParseError as err:
         line, col = err.position
         reason = str(err).split(":")[0]
@@ -156,6 +178,12 @@ def _check_structure(path, root):
                 f"{parent_of[child][0]!r} and {name!r}; a URDF is a tree"
             )
         parent_of[child] = (name, ends["parent"])
+    if len(links) > MAX_LINKS:
+        raise ModelError(
+            f"{path}: the file has {len(links)} links, more than "
+            f"{MAX_LINKS}; no manipulator has that many, and parsing it "
+            f"would take the time and memory of a much larger model"
+        )
     roots = [name for name in links if name not in parent_of]
     if len(roots) != 1:
         what = ", ".join(repr(r) for r in roots) if roots else "none"
@@ -167,11 +195,20 @@ def _check_structure(path, root):
     children = {}
     for child, (_, parent) in parent_of.items():
         children.setdefault(parent, []).append(child)
-    reached, stack = set(), [roots[0]]
+    reached, stack = set(), [(roots[0], 0)]
     while stack:
-        link = stack.pop()
+        link, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ModelError(
+                f"{path}: link {link!r} is {depth} joints from the root "
+                f"link {roots[0]!r}, deeper than {MAX_DEPTH}: Pinocchio's "
+                f"URDF parser recurses once per level and overflows its "
+                f"stack (it crashed the process from about 3750 levels with "
+                f"an 8 MB stack, 950 with 2 MB); no manipulator is that "
+                f"deep"
+            )
         reached.add(link)
-        stack.extend(children.get(link, ()))
+        stack.extend((c, depth + 1) for c in children.get(link, ()))
     lost = [name for name in links if name not in reached]
     if lost:
         raise ModelError(

@@ -125,8 +125,7 @@ def test_a_csv_over_the_size_limit_is_refused(paper_arm, tmp_path):
     with pytest.raises(TrajectoryError) as info:
         SampledTrajectory.from_file(paper_arm, path, max_bytes=size - 1)
     message = str(info.value)
-    assert f"has {size} bytes" in message
-    assert f"limit of {size - 1} bytes" in message
+    assert f"at most {size - 1} bytes; got {size}" in message
     assert "max_bytes=" in message
     traj = SampledTrajectory.from_file(paper_arm, path, max_bytes=size)
     assert traj.t_end == 1.0
