@@ -36,7 +36,16 @@ _SETTING_TYPES = {
     "plant": (str,),
     "plant_urdf": (str,),
     "plant_package_dirs": (list,),
+    "plant_load": (dict,),
     "q0": (list,),
+}
+#: Entries of ``settings["plant_load"]`` that ``ftc view`` reads, with
+#: their JSON types (``None`` is always allowed).
+_LOAD_TYPES = {
+    "name": (str,),
+    "urdf": (str,),
+    "locked_joints": (list,),
+    "q_locked": (list,),
 }
 
 
@@ -102,6 +111,20 @@ def _read_meta(path, archive: NpzArchive) -> dict:
     dirs = meta["settings"].get("plant_package_dirs") or []
     if not all(isinstance(d, str) for d in dirs):
         raise _fail(path, "settings['plant_package_dirs'] must list strings")
+    load = meta["settings"].get("plant_load") or {}
+    for key, kinds in _LOAD_TYPES.items():
+        value = load.get(key)
+        if value is not None and not isinstance(value, kinds):
+            names = " or ".join(k.__name__ for k in kinds)
+            raise _fail(
+                path,
+                f"settings['plant_load'][{key!r}] must be a {names} or "
+                f"null; got {type(value).__name__}",
+            )
+    if not all(isinstance(j, str) for j in load.get("locked_joints") or []):
+        raise _fail(
+            path, "settings['plant_load']['locked_joints'] must list strings"
+        )
     return meta
 
 

@@ -113,12 +113,13 @@ def load_robot(
             has the wrong shape.
     """
     _check_arguments(name_or_path, max_nv)
+    registered = False
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
     elif isinstance(name_or_path, pin.Model):
         model, name, urdf, dirs = name_or_path, None, None, ()
     else:
-        urdf, name, dirs = _resolve(name_or_path)
+        urdf, name, dirs, registered = _resolve(name_or_path)
         model = None
     dirs = tuple(str(d) for d in (*dirs, *search_dirs(package_dirs)))
     if model is None:
@@ -149,8 +150,17 @@ def load_robot(
         )
     # How to build this robot again: a Robot with mimic joints pickles
     # through it (Pinocchio cannot, see Robot.__getstate__).
-    recipe = None
+    recipe = source = None
     if urdf is not None:
+        source = {
+            "name": name if registered else None,
+            "urdf": str(Path(urdf).resolve()),
+            "locked_joints": [str(j) for j in _names(locked_joints)],
+            "q_locked": None if q_locked is None else _json(q_locked),
+            "viscous_friction": _json(viscous_friction),
+            "armature": _json(armature),
+            "strict": bool(strict),
+        }
         recipe = functools.partial(
             load_robot,
             str(Path(urdf).resolve()),
@@ -169,7 +179,21 @@ def load_robot(
         package_dirs=dirs,
         damping=damping,
         recipe=recipe,
+        source=source,
     )
+
+
+def _json(value):
+    """Return a number or array option as JSON-ready data (None stays)."""
+    if value is None:
+        return None
+    array = np.asarray(value, dtype=float)
+    return array.tolist()
+
+
+def _names(joints) -> list:
+    """Return ``locked_joints`` as a list (one name may be given bare)."""
+    return [joints] if isinstance(joints, str) else list(joints)
 
 
 def _per_velocity(
@@ -231,6 +255,11 @@ def _check_size(model: pin.Model, max_nv: int) -> None:
 
 
 def _resolve(name_or_path):
+    """Return ``(urdf, name, package_dirs, registered)`` of the argument.
+
+    ``registered`` says whether it named a robot of the registry (whose
+    package directories come with it) rather than a file.
+    """
     key = os.fspath(name_or_path)
     path = Path(key).expanduser()
     is_pathlike = (
@@ -243,9 +272,9 @@ def _resolve(name_or_path):
             raise RobotNotFoundError(f"URDF file not found: {path}")
         # Anything else that exists (a directory, a device, a FIFO) is
         # refused by name when it is opened (parse_urdf_xml).
-        return path, path.stem, ()
+        return path, path.stem, (), False
     entry = find_robot(key)
-    return entry.urdf, entry.name, entry.package_dirs
+    return entry.urdf, entry.name, entry.package_dirs, True
 
 
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:

@@ -65,6 +65,13 @@ class Robot:
         data: Pinocchio workspace of ``model``.
         name: A human-readable name.
         urdf_path: The URDF the model came from, or ``None``.
+        source: How :func:`~finite_time_ctrl.load_robot` built it, enough
+            to build it again (a rollout records it, and ``ftc view``
+            reads it): ``{"name", "urdf", "locked_joints", "q_locked",
+            "viscous_friction", "armature", "strict"}``, with ``name`` the
+            registry name it was loaded by (or None) and ``urdf`` the
+            file's absolute path; None for a robot built from a
+            ``pin.Model``.
         package_dirs: Directories searched for ``package://`` meshes.
         has_mimic: Whether the model has mimic joints (``aba`` refuses
             them; the forward dynamics then solves CRBA instead).
@@ -82,6 +89,7 @@ class Robot:
         damping=None,
         coulomb_friction=None,
         recipe=None,
+        source=None,
     ):
         """Wrap ``model``.
 
@@ -102,6 +110,8 @@ class Robot:
                 with). A robot with mimic joints pickles through it:
                 Pinocchio 4.1 serialises such a model into one whose RNEA
                 crashes the interpreter.
+            source: How :func:`~finite_time_ctrl.load_robot` built it, as
+                JSON-ready data (see :attr:`source`); None otherwise.
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
@@ -115,6 +125,7 @@ class Robot:
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.package_dirs = tuple(str(p) for p in package_dirs)
         self.recipe = recipe
+        self.source = source
         self.has_mimic = any(
             j.shortname() == MIMIC_JOINT for j in model.joints
         )

@@ -431,6 +431,8 @@ def _simulate(
         if robot.urdf_path is None
         else str(robot.urdf_path),
         "plant_package_dirs": list(robot.package_dirs),
+        # How to build the plant's robot again (ftc view reads it).
+        "plant_load": robot.source,
         "joint_names": robot.joint_names,
     }
     # What made each member, described once per distinct object (a repr

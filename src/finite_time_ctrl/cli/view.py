@@ -43,6 +43,14 @@ def add_parser(sub) -> None:
         metavar="NAME_OR_URDF",
         help="the robot simulated (default: from the rollout's settings)",
     )
+    p.add_argument(
+        "--lock",
+        action="append",
+        default=None,
+        metavar="JOINT",
+        help="lock a joint at its neutral value (repeatable; default: the "
+        "joints the rollout's robot had locked, as it records them)",
+    )
     add_robot_options(p)
     p.add_argument(
         "--speed",
@@ -140,6 +148,7 @@ def run(args) -> int:
             args.robot,
             package_dirs=package_dirs(args),
             strict=not args.lenient,
+            locked_joints=args.lock,
         )
     ghost = not args.no_ghost
     traces = not args.no_traces

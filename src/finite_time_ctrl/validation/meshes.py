@@ -1,34 +1,74 @@
-"""Mesh files a URDF names must stay inside the trees it was given.
+"""Where a URDF's meshes are, and the trees they may be read from.
 
-Pinocchio resolves ``<mesh filename>`` and reads the file (and the viewer
-embeds its bytes in an exported page), so a URDF naming
-``package://pkg/../../secret.obj`` or ``file:///home/me/.ssh/key`` would
-read any file. :func:`check_mesh_paths` resolves every mesh the way
-Pinocchio 4.1 does (``retrieveResourcePath``), follows ``..`` and symbolic
-links, and refuses the URDF unless each file lies inside the tree it is
-allowed in:
+The dynamics never read a mesh: only the viewer does, and an exported
+page embeds each mesh's bytes. So a URDF naming
+``package://pkg/../../secret.obj`` or ``file:///home/me/.ssh/key`` must
+not make the viewer read that file, while a mesh that simply is not on
+this machine (``file:///opt/ros/...`` in a URDF dumped from a ROS
+install) is no reason to refuse the robot.
 
-- ``package://pkg/...`` and ``model://pkg/...``: inside the package
-  directory ``<dir>/pkg`` of the search directory it was found in;
-- a relative path: inside the search directory it was found in;
-- ``file://`` and absolute paths: inside the URDF's own directory or one of
-  the given package directories.
+:func:`resolve_meshes` resolves every ``<mesh filename>`` once, following
+``..`` and symbolic links:
+
+- ``package://pkg/...`` and ``model://pkg/...``: in the search
+  directories, and must lie inside the package directory ``<dir>/pkg`` it
+  was found in;
+- a relative path, and a relative ``file://`` path: against the URDF's own
+  folder first (as the file was written next to its meshes), where it
+  must lie inside that folder or a package directory the caller gave,
+  then in the search directories, where it must lie inside the one it
+  was found in;
+- an absolute path or ``file://`` path: must lie inside the URDF's folder
+  or one of the package directories the caller gave.
 
 The search directories are the package directories, then those of
 ``ROS_PACKAGE_PATH`` and ``AMENT_PREFIX_PATH`` (``<prefix>/share``), as in
-Pinocchio. A mesh that is not found is left to Pinocchio, which reports it;
-no file is read for it.
+Pinocchio. A mesh that is found outside its tree is refused
+(:func:`check_mesh_paths`); one that is not found (or has a scheme such
+as ``http://``) is *missing*: never read, left out of the drawing, and
+reported by the viewer. Only the caller's arguments widen the trees,
+never a file's contents.
 """
 
 from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..exceptions import ModelError
 
 _PACKAGE_SCHEMES = ("package", "model")
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """One ``<mesh filename>`` of a URDF, resolved.
+
+    Attributes:
+        link: The link whose ``<visual>`` or ``<collision>`` it is in.
+        filename: The text of the attribute.
+        element: The ``<mesh>`` element (to rewrite or drop it).
+        file: The file it names, or None if none was found (missing).
+        roots: The trees ``file`` must lie in.
+    """
+
+    link: str
+    filename: str
+    element: ET.Element
+    file: Path | None
+    roots: tuple[Path, ...]
+
+    @property
+    def missing(self) -> bool:
+        """Whether no file was found for it."""
+        return self.file is None
+
+    @property
+    def outside(self) -> bool:
+        """Whether the file found lies outside every tree it may be in."""
+        return self.file is not None and not _inside(self.file, self.roots)
 
 
 def _ros_paths() -> list[str]:
@@ -51,33 +91,15 @@ def _inside(path: Path, roots) -> bool:
     return False
 
 
-def _resolve(filename: str, search, allowed):
-    """Return ``(file, roots)`` as Pinocchio would read it, or ``None``.
-
-    ``roots`` are the trees the file must lie in; ``None`` if Pinocchio
-    would find no file (it then reports the missing mesh itself).
-    """
-    scheme, sep, rest = filename.partition("://")
-    if not sep:
-        if os.path.isabs(filename):
-            return Path(filename), allowed
-        for d in search:
-            candidate = Path(d + "/" + filename)
-            if candidate.exists():
-                return candidate, [Path(d)]
-        return None
-    if scheme in _PACKAGE_SCHEMES:
-        package = rest.lstrip("/").split("/", 1)[0]
-        if package in ("", ".", ".."):
-            return Path(rest), []  # no package directory can hold it
-        for d in search:
-            candidate = Path(d + "/" + rest)
-            if candidate.exists():
-                return candidate, [Path(d) / package]
-        return None
-    if scheme == "file":
-        return Path(rest), allowed
-    return None  # Pinocchio refuses unknown schemes itself
+def _unique(paths) -> tuple[Path, ...]:
+    """The paths in order, each once (after resolving links)."""
+    seen, out = set(), []
+    for p in paths:
+        key = os.path.realpath(p)
+        if key not in seen:
+            seen.add(key)
+            out.append(Path(p))
+    return tuple(out)
 
 
 def mesh_search_dirs(package_dirs) -> list[str]:
@@ -89,51 +111,107 @@ def mesh_search_dirs(package_dirs) -> list[str]:
     return [str(d) for d in package_dirs] + _ros_paths()
 
 
-def check_mesh_paths(path, package_dirs=(), root: ET.Element | None = None):
-    """Refuse a URDF whose meshes resolve outside the trees allowed them.
+def _locate(filename: str, folder: Path, search, allowed):
+    """Return ``(file or None, roots)`` for one filename."""
+    scheme, sep, rest = filename.partition("://")
+    if sep and scheme in _PACKAGE_SCHEMES:
+        package = rest.lstrip("/").split("/", 1)[0]
+        if package in ("", ".", ".."):
+            # Not a package URI but a way out of one: refused, found or not.
+            return Path(rest), ()
+        for d in search:
+            candidate = Path(d + "/" + rest)
+            if candidate.exists():
+                return candidate, (Path(d) / package,)
+        return None, ()
+    if sep and scheme != "file":
+        return None, ()  # http:// and the like: never fetched
+    name = rest if sep else filename
+    if os.path.isabs(name):
+        return (Path(name) if Path(name).exists() else None), allowed
+    candidate = folder / name
+    if candidate.exists():
+        return candidate, allowed
+    for d in search:
+        candidate = Path(d + "/" + name)
+        if candidate.exists():
+            return candidate, (Path(d),)
+    return None, ()
+
+
+def resolve_meshes(path, package_dirs=(), root: ET.Element | None = None):
+    """Return every ``<mesh>`` of a URDF's links, resolved.
 
     Args:
         path: The URDF file.
-        package_dirs: Directories searched for ``package://`` and relative
-            meshes.
+        package_dirs: The directories the caller gave for ``package://``
+            and relative meshes.
         root: The URDF's parsed ``<robot>`` element, if already parsed.
 
-    Raises:
-        ModelError: If a ``<mesh filename>`` of a ``<visual>`` or
-            ``<collision>`` resolves, after ``..`` and symbolic links,
-            outside the tree it may be read from; the message names the
-            link, the filename and where it leads.
+    Returns:
+        A list of :class:`Mesh`, in document order.
     """
     path = Path(path)
     if root is None:
         from .urdf import parse_urdf_xml
 
         root = parse_urdf_xml(path)
+    folder = path.resolve().parent
     search = mesh_search_dirs(package_dirs)
-    allowed = [path.resolve().parent, *(Path(d) for d in package_dirs)]
+    allowed = _unique([folder, *(Path(d) for d in package_dirs)])
+    out = []
     for link in root.iter("link"):
         for mesh in link.iter("mesh"):
             filename = mesh.get("filename")
             if not filename:
                 continue
-            found = _resolve(filename, search, allowed)
-            if found is None:
-                continue
-            file, roots = found
-            if not _inside(file, roots):
-                where = (
-                    ", ".join(str(r) for r in roots)
-                    or "no package directory (the package name is empty "
-                    "or '..')"
-                )
-                raise ModelError(
-                    f"{path}: link {link.get('name')!r}: mesh "
-                    f"{filename!r} resolves to {os.path.realpath(file)}, "
-                    f"outside {where}; a mesh must stay inside the package "
-                    f"directory it is found in (package://), or inside the "
-                    f"URDF's directory and the package_dirs (file://, "
-                    f"absolute and relative paths)"
-                )
+            file, roots = _locate(filename, folder, search, allowed)
+            out.append(
+                Mesh(link.get("name"), filename, mesh, file, _unique(roots))
+            )
+    return out
+
+
+def check_mesh_paths(path, package_dirs=(), root: ET.Element | None = None):
+    """Refuse a URDF whose meshes lie outside the trees allowed them.
+
+    A mesh that is not found is not an error here (the dynamics never
+    read it); the viewer leaves it out and says so.
+
+    Args:
+        path: The URDF file, as the user named it (for messages).
+        package_dirs: Directories searched for ``package://`` and relative
+            meshes.
+        root: The URDF's parsed ``<robot>`` element, if already parsed.
+
+    Returns:
+        The resolved meshes (:func:`resolve_meshes`).
+
+    Raises:
+        ModelError: If a ``<mesh filename>`` of a ``<visual>`` or
+            ``<collision>`` resolves, after ``..`` and symbolic links, to
+            an existing file outside the tree it may be read from; the
+            message names the file, the link, the filename, where it leads
+            and how to allow it.
+    """
+    meshes = resolve_meshes(path, package_dirs, root)
+    for mesh in meshes:
+        if not mesh.outside:
+            continue
+        where = (
+            ", ".join(str(r) for r in mesh.roots)
+            or "no package directory (the package name is empty or '..')"
+        )
+        raise ModelError(
+            f"{path}: link {mesh.link!r}: mesh {mesh.filename!r} resolves "
+            f"to {os.path.realpath(mesh.file)}, outside {where}; a mesh "
+            f"must stay inside the package directory it is found in "
+            f"(package://), or inside the URDF's directory and the "
+            f"package_dirs (file://, absolute and relative paths): to allow "
+            f"that tree, give its root as a package directory (ftc: "
+            f"--package-dir)"
+        )
+    return meshes
 
 
 def check_geometry_paths(path, package_dirs, geometry_model) -> None:

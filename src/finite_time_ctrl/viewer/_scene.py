@@ -9,6 +9,10 @@ object is at each shown frame, where to put the camera.
 from __future__ import annotations
 
 import math
+import os
+import warnings
+import weakref
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import meshcat
@@ -17,10 +21,14 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
-from ..exceptions import ModelError, SettingError, ShapeError
+from ..exceptions import ModelError, SettingError, ShapeError, ViewerWarning
 from ..robot import Robot
 from ..tip import tip_frame
-from ..validation import check_geometry_paths, check_mesh_paths
+from ..validation import (
+    check_geometry_paths,
+    check_mesh_paths,
+    parse_urdf_xml,
+)
 
 #: RGBA of the translucent ghost drawn at the desired configuration.
 GHOST_RGBA = (0.92, 0.92, 0.98, 0.35)
@@ -94,13 +102,18 @@ def frame_indices(t, fps: float, speed: float = 1.0) -> np.ndarray:
 def visual_model(robot: Robot) -> pin.GeometryModel:
     """Build the visual geometry of ``robot`` from its URDF.
 
-    Meshes are read only from inside the trees the URDF may use
-    (:func:`~finite_time_ctrl.validation.check_mesh_paths`), also for a
-    :class:`Robot` built directly rather than by ``load_robot``.
+    Meshes are resolved by our rules, and read only from inside the trees
+    the URDF may use (:func:`~finite_time_ctrl.validation.check_mesh_paths`),
+    also for a :class:`Robot` built directly rather than by
+    ``load_robot``: Pinocchio is given the URDF with every mesh rewritten
+    to the file found, so it reads nothing else. A ``<visual>`` whose mesh
+    is not found is left out, and a
+    :class:`~finite_time_ctrl.exceptions.ViewerWarning` names them (once
+    per robot).
 
     Raises:
-        ModelError: If the robot has no URDF, its meshes cannot be found,
-            or a mesh resolves outside its package or the URDF's directory.
+        ModelError: If the robot has no URDF, or a mesh resolves outside
+            its package or the URDF's directory.
     """
     if robot.urdf_path is None:
         raise ModelError(
@@ -108,22 +121,49 @@ def visual_model(robot: Robot) -> pin.GeometryModel:
             "there is no geometry to draw; build it with load_robot(path) "
             "or Robot(model, urdf_path=..., package_dirs=...)"
         )
-    check_mesh_paths(robot.urdf_path, robot.package_dirs)
+    root = parse_urdf_xml(robot.urdf_path)
+    meshes = check_mesh_paths(robot.urdf_path, robot.package_dirs, root)
+    missing = {id(m.element): m for m in meshes if m.missing}
+    for m in meshes:
+        if not m.missing:
+            m.element.set("filename", os.path.realpath(m.file))
+    left_out = []
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            mesh = visual.find("geometry/mesh")
+            if mesh is not None and id(mesh) in missing:
+                link.remove(visual)
+                left_out.append(missing[id(mesh)])
+    if left_out and robot not in _REPORTED:
+        _REPORTED.add(robot)
+        shown = ", ".join(
+            f"link {m.link!r} ({m.filename!r})" for m in left_out[:3]
+        )
+        more = f" and {len(left_out) - 3} more" if len(left_out) > 3 else ""
+        warnings.warn(
+            f"{robot.urdf_path}: {len(left_out)} visual mesh(es) not found, "
+            f"not drawn: {shown}{more}; the dynamics do not need them. To "
+            f"draw them, give the folder holding their packages "
+            f"(package_dirs=, ftc: --package-dir)",
+            ViewerWarning,
+            stacklevel=2,
+        )
     try:
-        gm = pin.buildGeomFromUrdf(
+        gm = pin.buildGeomFromUrdfString(
             robot.model,
-            str(robot.urdf_path),
+            ET.tostring(root, encoding="unicode"),
             pin.GeometryType.VISUAL,
-            package_dirs=list(robot.package_dirs),
         )
     except (RuntimeError, ValueError, OSError) as err:
         raise ModelError(
-            f"cannot build the visual geometry of {robot.urdf_path}: {err}; "
-            "pass the directories holding package:// meshes as "
-            "package_dirs"
+            f"cannot build the visual geometry of {robot.urdf_path}: {err}"
         ) from err
     check_geometry_paths(robot.urdf_path, robot.package_dirs, gm)
     return gm
+
+
+#: Robots whose meshes not found were reported (once each).
+_REPORTED: weakref.WeakSet = weakref.WeakSet()
 
 
 def check_frame(robot: Robot, frame: str) -> None:

@@ -196,3 +196,33 @@ def test_view_of_a_rollout_without_a_finite_sample_is_one_line(
     err = capsys.readouterr().err
     assert "its first sample holds non-finite positions" in err
     assert err.count("\n") == 1
+
+
+def test_view_replays_a_rollout_with_locked_joints(tmp_path, capsys):
+    """Issue 22: the rollout did not record its locks; ftc view refused it.
+
+    "q has shape (N, 1) but the robot 'arm' has nq=2": the robot was
+    loaded again without the locked joint, and ftc view had no --lock.
+    """
+    from tests.unit._urdf import arm_urdf, write
+
+    urdf = write(tmp_path, arm_urdf())
+    arm = ftc.load_robot(urdf, locked_joints=["elbow"])
+    r = ftc.simulate(
+        arm,
+        ftc.IDC(arm, Kp=25.0, Kd=10.0),
+        ftc.trajectories.Sinusoid(arm, 0.2, 2.0),
+        [0.1],
+        t_final=0.2,
+        dt=1e-3,
+    )
+    assert r.settings["plant_load"]["locked_joints"] == ["elbow"]
+    saved = r.save(tmp_path / "locked.npz")
+    page = tmp_path / "locked.html"
+    assert main(["view", str(saved), "--html", str(page)]) == 0, (
+        capsys.readouterr().err
+    )
+    # --lock names the joints itself (here the same one).
+    assert (
+        main(["view", str(saved), "--lock", "elbow", "--html", str(page)]) == 0
+    )
