@@ -8,6 +8,15 @@ instead: tornado serves meshcat's browser client and its websocket on
 ``127.0.0.1``, and Python calls reach it directly (no ZeroMQ socket, no
 second port). When the process ends, for whatever reason, the server and
 its port go with it: there is nothing to orphan.
+
+Listening on 127.0.0.1 is not enough against DNS rebinding: a page from
+``evil.example`` whose name is then re-pointed at 127.0.0.1 reaches the
+server with ``Host: evil.example:PORT`` (and a matching ``Origin``) and
+would receive the whole scene. Every request must carry the server's own
+``Host`` (``127.0.0.1:PORT`` or ``localhost:PORT``), and a websocket
+opened by a page (one that sends ``Origin``) must come from such a page;
+anything else is answered 403. A browser's request for ``/favicon.ico``
+gets an empty answer, and tornado's access log is not printed.
 """
 
 from __future__ import annotations
@@ -79,14 +88,41 @@ def bind_localhost(port: int, tries: int = PORT_TRIES):
     )
 
 
-class _NoCache(tornado.web.StaticFileHandler):
+def own_hosts(port: int) -> frozenset:
+    """Return the ``Host`` values that name this server at ``port``."""
+    return frozenset({f"{HOST}:{port}", f"localhost:{port}"})
+
+
+class _OwnHostOnly:
+    """Answer 403 to a request whose ``Host`` is not the server's own."""
+
+    def prepare(self):
+        if self.request.host not in own_hosts(self.application.port):
+            raise tornado.web.HTTPError(403)
+
+
+class _NoCache(_OwnHostOnly, tornado.web.StaticFileHandler):
     def set_extra_headers(self, path):
         self.set_header("Cache-Control", "no-store")
 
 
-class _Socket(tornado.websocket.WebSocketHandler):
+class _NoIcon(_OwnHostOnly, tornado.web.RequestHandler):
+    def get(self):
+        self.set_status(204)  # no favicon, and no 404 to report
+
+
+class _Socket(_OwnHostOnly, tornado.websocket.WebSocketHandler):
     def initialize(self, server):
         self.server = server
+
+    def check_origin(self, origin):
+        """Accept a page of this server only.
+
+        Tornado's own check compares the Origin with the Host, which a
+        rebinding page controls.
+        """
+        scheme, _, host = origin.partition("://")
+        return scheme == "http" and host in own_hosts(self.application.port)
 
     def open(self):
         self.server._opened(self)
@@ -96,6 +132,10 @@ class _Socket(tornado.websocket.WebSocketHandler):
 
     def on_close(self):
         self.server._closed(self)
+
+
+def _no_access_log(handler) -> None:
+    """Print nothing per request (tornado logs 4xx answers as warnings)."""
 
 
 class MeshcatServer:
@@ -153,9 +193,12 @@ class MeshcatServer:
                         "default_filename": "index.html",
                     },
                 ),
+                (r"/favicon.ico", _NoIcon),
                 (r"/", _Socket, {"server": self}),
-            ]
+            ],
+            log_function=_no_access_log,
         )
+        app.port = self.port
         self._http = tornado.httpserver.HTTPServer(app)
         self._http.add_sockets(sockets)
         started.set()

@@ -130,3 +130,67 @@ def test_a_page_that_connects_late_gets_the_current_scene():
         cmd = umsgpack.unpackb(msgs[0])
         assert cmd["type"] == "set_transform" and cmd["matrix"][12] == 2.0
         assert server.wait_for_browser(5.0)
+
+
+def _request(port, path, headers):
+    """Send a GET with exactly these headers; return the status code."""
+    lines = [
+        f"GET {path} HTTP/1.1",
+        *(f"{k}: {v}" for k, v in headers.items()),
+    ]
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        s.sendall(("\r\n".join(lines) + "\r\n\r\n").encode())
+        reply = s.recv(4096).decode(errors="replace")
+    return int(reply.split()[1])
+
+
+_UPGRADE = {
+    "Upgrade": "websocket",
+    "Connection": "Upgrade",
+    "Sec-WebSocket-Key": "dGhlIHNhbXBsZSBub25jZQ==",
+    "Sec-WebSocket-Version": "13",
+}
+
+
+def test_a_foreign_host_or_origin_is_refused():
+    """Issue 22: DNS rebinding got 101 and the whole scene.
+
+    A page of evil.example whose name now points at 127.0.0.1 sends its
+    own name as Host and as Origin.
+    """
+    with MeshcatServer(0) as server:
+        p = server.port
+        own = f"127.0.0.1:{p}"
+        evil = f"evil.example:{p}"
+        assert (
+            _request(
+                p, "/", {"Host": evil, "Origin": f"http://{evil}", **_UPGRADE}
+            )
+            == 403
+        )
+        assert (
+            _request(
+                p, "/", {"Host": own, "Origin": f"http://{evil}", **_UPGRADE}
+            )
+            == 403
+        )
+        assert _request(p, "/static/", {"Host": evil}) == 403
+        # The server's own pages still work, under either name.
+        assert (
+            _request(
+                p, "/", {"Host": own, "Origin": f"http://{own}", **_UPGRADE}
+            )
+            == 101
+        )
+        assert _request(p, "/", {"Host": f"localhost:{p}", **_UPGRADE}) == 101
+        assert _request(p, "/static/", {"Host": own}) == 200
+
+
+def test_the_favicon_is_answered_and_nothing_is_logged(caplog):
+    """Issue 22: every page load printed tornado's favicon 404."""
+    with caplog.at_level("DEBUG", logger="tornado.access"):
+        with MeshcatServer(0) as server:
+            own = f"127.0.0.1:{server.port}"
+            assert _request(server.port, "/favicon.ico", {"Host": own}) == 204
+            assert _request(server.port, "/nothing", {"Host": own}) == 404
+    assert [r for r in caplog.records if r.name == "tornado.access"] == []
