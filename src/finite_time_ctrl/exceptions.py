@@ -69,6 +69,10 @@ class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
 
 
+class TrajectoryWarning(UserWarning):
+    """A run leaves the interval a recorded reference's samples cover."""
+
+
 class ViewerWarning(UserWarning):
     """The viewer draws less than it was given (a mesh, failed samples)."""
 
@@ -86,6 +90,7 @@ class EngineUnavailableWarning(RuntimeWarning):
 WARNINGS = (
     ModelWarning,
     LimitWarning,
+    TrajectoryWarning,
     ViewerWarning,
     EngineUnavailableWarning,
 )

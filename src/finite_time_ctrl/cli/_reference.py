@@ -102,13 +102,22 @@ def reference(args, robot, default_center, span):
 
     Raises:
         ShapeError: If ``--center`` or a per-joint list has the wrong size.
-        TrajectoryError: If a file kind is asked without ``--file``, or the
-            file is not a trajectory.
+        TrajectoryError: If a file kind is asked without ``--file``, the
+            file is not a trajectory, or its samples' times meet none of
+            the run ``[0, --t-final]``
+            (:func:`~finite_time_ctrl.trajectories.check_coverage`, which
+            also warns when the run leaves them for a while).
     """
     import numpy as np
 
     from ..exceptions import ShapeError, TrajectoryError
-    from ..trajectories import Quintic, SampledTrajectory, Sinusoid, Spline
+    from ..trajectories import (
+        Quintic,
+        SampledTrajectory,
+        Sinusoid,
+        Spline,
+        check_coverage,
+    )
 
     center = default_center
     if args.center is not None:
@@ -123,6 +132,7 @@ def reference(args, robot, default_center, span):
         if args.file is None:
             raise TrajectoryError(f"--trajectory {kind} needs --file PATH")
         sampled = SampledTrajectory.from_file(robot, args.file)
+        check_coverage(sampled, args.t_final, str(args.file))
         if kind == "file":
             return sampled
         return Spline(robot, sampled.times, sampled.sample(sampled.times).q)

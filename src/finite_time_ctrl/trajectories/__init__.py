@@ -1,6 +1,7 @@
 """Desired trajectories with analytic derivatives."""
 
 from .base import Reference, Trajectory
+from .coverage import check_coverage
 from .paper import PaperTrajectory
 from .quintic import Quintic
 from .sampled import SampledTrajectory
@@ -15,4 +16,5 @@ __all__ = [
     "Sinusoid",
     "Spline",
     "Trajectory",
+    "check_coverage",
 ]

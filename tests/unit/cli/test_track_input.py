@@ -48,7 +48,10 @@ CASES = [
     (["--t-final=-inf"], r"--t-final must be a finite number > 0"),
     (["--initial-offset", "nan"], r"--initial-offset must be a finite"),
     (["--initial-offset", "inf"], r"--initial-offset .*got inf"),
-    (["--friction", "nan"], r"--friction must be a finite number >= 0"),
+    (
+        ["--friction", "nan"],
+        r"--friction must be a finite number in \[0, 1e\+09\]",
+    ),
     (["--center", "nan,0"], r"--center must be finite"),
     (["--amplitude", "1,2,3"], r"--amplitude has 3 values .* 2 joints"),
     (
