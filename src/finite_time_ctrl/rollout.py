@@ -15,11 +15,17 @@ DIVERGENCE_REMEDY = (
 )
 
 #: Status codes of a :class:`Rollout`, as ``scipy.integrate.solve_ivp``'s:
-#: 0 reached ``t_final``, -1 failed (``message`` says how, with a remedy).
+#: 0 reached ``t_final``, -1 failed (``message`` says how, with a remedy),
+#: 1 reached ``t_final`` but lost its reference
+#: (:func:`~finite_time_ctrl.tracking.lost_tracking`: the plant ended far
+#: from it while staying finite).
 STATUS_MESSAGES = {
     0: "the rollout reached t_final",
     -1: "the rollout failed before t_final",
+    1: "the rollout reached t_final but lost its reference",
 }
+#: The status of a rollout that reached ``t_final`` but lost its reference.
+LOST = 1
 
 #: The arrays every rollout holds, each with N rows.
 ARRAYS = ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
@@ -47,12 +53,15 @@ class Rollout:
         settings: What made the rollout: ``dt``, ``substeps``, ``t_final``,
             ``q0``, ``v0``, the controller's class and repr, the plant's and
             trajectory's names, and the joint names.
-        success: Whether the rollout reached ``t_final``.
-        status: 0 if it reached ``t_final``, -1 if it failed (a key of
+        success: Whether the rollout reached ``t_final`` and tracked its
+            reference (status 0).
+        status: 0 if it reached ``t_final``, -1 if it failed, 1 if it
+            reached ``t_final`` but lost its reference (a key of
             :data:`STATUS_MESSAGES`).
         message: What happened: for a failure, its cause (the plant
             diverged, naming the joint; or its mass matrix stopped being
-            positive definite), the time, and a remedy.
+            positive definite), the time, and a remedy; for lost tracking,
+            the joint, from when, and a remedy.
         saturated: With ``simulate(..., saturate=True)``, whether the
             controller's torque was clipped to the effort limit, shape
             (N, nv), bool; ``None`` when saturation was off.
@@ -92,6 +101,12 @@ class Rollout:
         """Mark the rollout failed (status -1) with ``message``."""
         self.success = False
         self.status = -1
+        self.message = message
+
+    def lose(self, message: str) -> None:
+        """Mark the rollout as having lost its reference (status 1)."""
+        self.success = False
+        self.status = LOST
         self.message = message
 
     def __len__(self) -> int:

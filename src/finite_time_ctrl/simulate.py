@@ -26,6 +26,7 @@ from .limits import check_reference
 from .plants import PinocchioPlant, Plant
 from .robot import Robot
 from .rollout import DIVERGENCE_REMEDY, Rollout
+from .tracking import lost_tracking, may_be_lost
 from .trajectories.base import Trajectory
 
 
@@ -489,6 +490,16 @@ def _rollout(result, i, robot, dt, settings, single):
             f"{member}the controller's torque at t={rollout.t[j]:.6g} s is "
             f"not finite ({rollout.tau[j].tolist()}); {DIVERGENCE_REMEDY}"
         )
+    elif may_be_lost(rollout.e):
+        # Finite but far from the reference (finite_time_ctrl.tracking).
+        lost = lost_tracking(
+            rollout.t,
+            rollout.e,
+            robot.difference(q_d[0], q_d).reshape(k, robot.nv),
+            robot.velocity_names,
+        )
+        if lost is not None:
+            rollout.lose(f"{member}{lost.message}")
     return rollout
 
 
