@@ -46,6 +46,7 @@ _LOAD_TYPES = {
     "urdf": (str,),
     "locked_joints": (list,),
     "q_locked": (list,),
+    "actuation": (str,),
 }
 
 

@@ -69,6 +69,15 @@ class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
 
 
+class UnreadPhysicsWarning(ModelWarning):
+    """A URDF says something about its physics that no parser reads.
+
+    An ``<origin quat=...>``, an attribute or element of a joint or an
+    ``<inertial>`` outside the URDF specification: the dynamics leave it
+    out, and the warning names it.
+    """
+
+
 class TrajectoryWarning(UserWarning):
     """A run leaves the interval a recorded reference's samples cover."""
 

@@ -16,11 +16,13 @@ import functools
 import numbers
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from ._actuation import unactuated_joints
 from ._checks import real_array, shown
 from ._packages import search_dirs
 from .exceptions import (
@@ -28,6 +30,7 @@ from .exceptions import (
     RobotNotFoundError,
     SettingError,
     ShapeError,
+    UnreadPhysicsWarning,
 )
 from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
@@ -40,6 +43,7 @@ from .validation import (
     check_urdf,
     parse_urdf_xml,
     refuse_floating_base,
+    unread_physics,
 )
 
 #: Most velocity coordinates ``load_robot`` accepts (raise it with
@@ -59,6 +63,7 @@ def load_robot(
     armature=None,
     strict: bool = True,
     max_nv: int = MAX_NV,
+    actuation: str | None = None,
 ) -> Robot:
     """Load and check a fixed-base robot.
 
@@ -93,6 +98,14 @@ def load_robot(
             strict: their inertia never enters the dynamics.
         max_nv: Most velocity coordinates accepted, after locking joints;
             default :data:`MAX_NV`.
+        actuation: ``"urdf"``: a URDF with ``<transmission>`` elements
+            actuates the joints they name and no other (the plant applies
+            no torque to the others, the model-based laws refuse the
+            robot until they are locked; a ModelWarning names them);
+            ``"all"``: every joint is actuated. None: ``"urdf"``, or the
+            registry's choice for a robot known by name whose file's
+            transmissions are incomplete
+            (:data:`~finite_time_ctrl.registry.ACTUATED_ANYWAY`).
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
@@ -108,22 +121,25 @@ def load_robot(
             at all (a kinematics-only file: the message says where
             inertial parameters come from).
         SettingError: If a ``package_dirs`` mapping names an invalid
-            package or a folder that does not exist.
+            package or a folder that does not exist, or ``actuation`` is
+            not ``"urdf"``, ``"all"`` or None.
         ShapeError: If ``q_locked``, ``viscous_friction`` or ``armature``
             has the wrong shape.
     """
     _check_arguments(name_or_path, max_nv)
-    registered = False
+    entry = root = None
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
     elif isinstance(name_or_path, pin.Model):
         model, name, urdf, dirs = name_or_path, None, None, ()
     else:
-        urdf, name, dirs, registered = _resolve(name_or_path)
+        urdf, name, dirs, entry = _resolve(name_or_path)
         model = None
+    if actuation is None:
+        actuation = "urdf" if entry is None else entry.actuation
     dirs = tuple(str(d) for d in (*dirs, *search_dirs(package_dirs)))
     if model is None:
-        model = _parse_urdf(urdf, dirs, strict)
+        model, root = _parse_urdf(urdf, dirs, strict)
     else:
         model = pin.Model(model)
     refuse_floating_base(model)
@@ -132,13 +148,16 @@ def load_robot(
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
     _check_size(model, max_nv)
+    unactuated = ()
+    if root is not None:
+        unactuated = unactuated_joints(urdf, root, model, actuation)
     if armature is not None:
         model.armature = np.array(model.armature, dtype=float) + (
             _per_velocity(
                 armature, model.nv, "armature", "kg m^2", MAX_ARMATURE
             )
         )
-    check_model(model, strict=strict)
+    check_model(model, strict=strict, source=urdf)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
         damping = damping + _per_velocity(
@@ -153,13 +172,14 @@ def load_robot(
     recipe = source = None
     if urdf is not None:
         source = {
-            "name": name if registered else None,
+            "name": None if entry is None else name,
             "urdf": str(Path(urdf).resolve()),
             "locked_joints": [str(j) for j in _names(locked_joints)],
             "q_locked": None if q_locked is None else _json(q_locked),
             "viscous_friction": _json(viscous_friction),
             "armature": _json(armature),
             "strict": bool(strict),
+            "actuation": actuation,
         }
         recipe = functools.partial(
             load_robot,
@@ -171,6 +191,7 @@ def load_robot(
             armature=armature,
             strict=strict,
             max_nv=max_nv,
+            actuation=actuation,
         )
     return Robot(
         model,
@@ -180,6 +201,7 @@ def load_robot(
         damping=damping,
         recipe=recipe,
         source=source,
+        unactuated=unactuated,
     )
 
 
@@ -255,10 +277,11 @@ def _check_size(model: pin.Model, max_nv: int) -> None:
 
 
 def _resolve(name_or_path):
-    """Return ``(urdf, name, package_dirs, registered)`` of the argument.
+    """Return ``(urdf, name, package_dirs, entry)`` of the argument.
 
-    ``registered`` says whether it named a robot of the registry (whose
-    package directories come with it) rather than a file.
+    ``entry`` is the registry's :class:`~finite_time_ctrl.registry.
+    RobotEntry` if it named a robot of the registry (whose package
+    directories come with it), None for a file.
     """
     key = os.fspath(name_or_path)
     path = Path(key).expanduser()
@@ -272,9 +295,9 @@ def _resolve(name_or_path):
             raise RobotNotFoundError(f"URDF file not found: {path}")
         # Anything else that exists (a directory, a device, a FIFO) is
         # refused by name when it is opened (parse_urdf_xml).
-        return path, path.stem, (), False
+        return path, path.stem, (), None
     entry = find_robot(key)
-    return entry.urdf, entry.name, entry.package_dirs, True
+    return entry.urdf, entry.name, entry.package_dirs, entry
 
 
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
@@ -282,6 +305,15 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
 
     root = parse_urdf_xml(path)
     _refuse_kinematics_only(path, root)
+    unread = unread_physics(root)
+    if unread:
+        more = f" and {len(unread) - 4} more" if len(unread) > 4 else ""
+        warnings.warn(
+            f"{path}: no parser reads these, so the dynamics leave them "
+            f"out: {'; '.join(unread[:4])}{more}",
+            UnreadPhysicsWarning,
+            stacklevel=3,
+        )
     check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
@@ -308,7 +340,7 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         detail = _first_error(log) or str(failure)
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
     check_inertias_match(path, root, model)
-    return model
+    return model, root
 
 
 def _refuse_kinematics_only(path: Path, root) -> None:

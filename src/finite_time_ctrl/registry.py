@@ -50,6 +50,16 @@ ERD_ARMS = {
 }
 
 
+#: Arms whose URDF's <transmission> elements leave out joints the real
+#: robot drives: z1's omit its gripper (a motor on the real Z1), baxter's
+#: list the grippers only (its arms and head pan have motors too).
+ACTUATED_ANYWAY = {
+    "z1": "its transmissions omit the gripper, which has a motor",
+    "baxter": "its transmissions list the grippers only; the arms and "
+    "the head pan have motors",
+}
+
+
 @dataclass(frozen=True)
 class RobotEntry:
     """A robot known by name.
@@ -59,12 +69,16 @@ class RobotEntry:
         urdf: The URDF file.
         source: ``"bundled"`` or ``"example-robot-data <version>"``.
         package_dirs: Directories for its ``package://`` URIs.
+        actuation: ``load_robot``'s default ``actuation`` for it:
+            ``"all"`` where the file's ``<transmission>`` elements are
+            known to leave actuated joints out (:data:`ACTUATED_ANYWAY`).
     """
 
     name: str
     urdf: Path
     source: str
     package_dirs: tuple[Path, ...] = ()
+    actuation: str = "urdf"
 
 
 def erd_robots_dir() -> Path | None:
@@ -105,7 +119,14 @@ def known_robots() -> dict[str, RobotEntry]:
             # Meshes are named package://example-robot-data/robots/...: the
             # package directory is share/, which holds example-robot-data/.
             out.setdefault(
-                name, RobotEntry(name, urdf, source, (root.parent.parent,))
+                name,
+                RobotEntry(
+                    name,
+                    urdf,
+                    source,
+                    (root.parent.parent,),
+                    "all" if name in ACTUATED_ANYWAY else "urdf",
+                ),
             )
     return out
 

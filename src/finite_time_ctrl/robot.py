@@ -90,6 +90,7 @@ class Robot:
         coulomb_friction=None,
         recipe=None,
         source=None,
+        unactuated=(),
     ):
         """Wrap ``model``.
 
@@ -112,6 +113,9 @@ class Robot:
                 crashes the interpreter.
             source: How :func:`~finite_time_ctrl.load_robot` built it, as
                 JSON-ready data (see :attr:`source`); None otherwise.
+            unactuated: Names of moving joints without an actuator (a
+                URDF's ``<transmission>`` elements leave them out); the
+                plants apply no torque to them (:attr:`actuated`).
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
@@ -126,6 +130,8 @@ class Robot:
         self.package_dirs = tuple(str(p) for p in package_dirs)
         self.recipe = recipe
         self.source = source
+        self.unactuated = tuple(str(n) for n in unactuated)
+        self._actuated = _actuated_mask(model, self.unactuated)
         self.has_mimic = any(
             j.shortname() == MIMIC_JOINT for j in model.joints
         )
@@ -197,6 +203,19 @@ class Robot:
         self._coulomb_velocity = value
         self._engine_dynamics = None
         self._neutral_rate = None
+
+    @property
+    def actuated(self) -> np.ndarray:
+        """Whether each velocity has an actuator, shape (nv,), bool.
+
+        False on the joints of :attr:`unactuated` (read-only).
+        """
+        return self._actuated
+
+    @property
+    def fully_actuated(self) -> bool:
+        """Whether every velocity has an actuator."""
+        return not self.unactuated
 
     @property
     def has_dissipation(self) -> bool:
@@ -597,6 +616,24 @@ class Robot:
     def __repr__(self) -> str:
         """Show the name and sizes."""
         return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"
+
+
+def _actuated_mask(model, unactuated) -> np.ndarray:
+    """Return (nv,) bool: False on the velocities of the joints named.
+
+    Raises:
+        ModelError: If a name is not a joint of the model.
+    """
+    mask = np.ones(model.nv, dtype=bool)
+    for name in unactuated:
+        if not model.existJointName(name):
+            raise ModelError(
+                f"unactuated names {name!r}, which is not a joint of the model"
+            )
+        joint = model.joints[model.getJointId(name)]
+        mask[joint.idx_v : joint.idx_v + joint.nv] = False
+    mask.flags.writeable = False
+    return mask
 
 
 def _solve_spd(M, b):

@@ -15,6 +15,8 @@ import signal
 import sys
 import threading
 
+from .._signals import interrupts_deferred
+
 #: The subcommand modules, in ``--help`` order.
 _SUBCOMMANDS = (
     "compare",
@@ -72,7 +74,14 @@ def main(argv=None) -> int:
     debug = argv is not None and "--debug" in argv
     try:
         with _sigterm_interrupts(), _one_line_warnings() as shown:
-            args = get_argument_parser().parse_args(argv)
+            # Building the parser imports the library (NumPy, Pinocchio):
+            # a C extension's import turns a Ctrl-C landing inside it into
+            # an ImportError ("Importing the numpy C-extensions failed").
+            # Held until the imports are done, it is delivered as the
+            # interrupt it is.
+            with interrupts_deferred():
+                parser = get_argument_parser()
+            args = parser.parse_args(argv)
             command, debug = f"ftc {args.command}", args.debug
             shown.command = command
             return _run(args)

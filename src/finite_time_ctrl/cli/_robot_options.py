@@ -24,6 +24,15 @@ def add_robot_options(p) -> None:
         help="load a URDF that fails a physics check, with a warning "
         "(strict=False of load_robot; the dynamics may be unphysical)",
     )
+    p.add_argument(
+        "--actuation",
+        choices=("urdf", "all"),
+        default=None,
+        help="which joints have an actuator: those of the URDF's "
+        "<transmission> elements when it has any (urdf), or every joint "
+        "(all, for a file whose transmissions are incomplete); default: "
+        "urdf, or the registry's choice for a robot known by name",
+    )
 
 
 def package_dirs(args) -> list:
@@ -71,5 +80,6 @@ def load_cli_robot(command: str, args, name_or_path, **options):
             name_or_path,
             package_dirs=package_dirs(args),
             strict=not args.lenient,
+            actuation=args.actuation,
             **options,
         )

@@ -149,6 +149,7 @@ def run(args) -> int:
             package_dirs=package_dirs(args),
             strict=not args.lenient,
             locked_joints=args.lock,
+            actuation=args.actuation,
         )
     ghost = not args.no_ghost
     traces = not args.no_traces

@@ -9,6 +9,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..engine import _plan
+from ..exceptions import ModelError
 from ..robot import Robot
 from . import registry
 
@@ -61,6 +62,11 @@ class Controller(metaclass=_FrozenAfterInit):
     7. To be offered by ``ftc track --controller NAME``, a class sets
        :attr:`cli_name`, :attr:`default_gains` and :attr:`gain_help`; it
        is registered when it is defined.
+    8. A model-based law computes a torque on every joint, so the base
+       refuses a robot with joints that have no actuator
+       (:attr:`Robot.unactuated`, from a URDF's ``<transmission>``
+       elements): the plant would not apply that torque. A law written
+       for such a robot sets :attr:`handles_unactuated`.
     """
 
     #: Homogeneity degree k of the nominal error dynamics, or None.
@@ -80,6 +86,9 @@ class Controller(metaclass=_FrozenAfterInit):
     default_gains: ClassVar[dict[str, Any]] = {}
     #: One line of help on those defaults, shown by ``ftc track --help``.
     gain_help: ClassVar[str] = ""
+    #: Whether the law is meant for a robot with joints that have no
+    #: actuator (rule 8); False: such a robot is refused.
+    handles_unactuated: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs):
         """Register a subclass that declares a ``cli_name``."""
@@ -94,11 +103,28 @@ class Controller(metaclass=_FrozenAfterInit):
 
         Args:
             robot: The controller's model of the robot.
+
+        Raises:
+            TypeError: If ``robot`` is not a :class:`Robot`.
+            ModelError: If it has joints without an actuator and the law
+                does not declare :attr:`handles_unactuated` (rule 8).
         """
         if not isinstance(robot, Robot):
             raise TypeError(
                 f"controllers are built on a finite_time_ctrl.Robot; got "
                 f"{type(robot).__name__} (use finite_time_ctrl.load_robot)"
+            )
+        if robot.unactuated and not self.handles_unactuated:
+            names = ", ".join(repr(n) for n in robot.unactuated)
+            locks = " ".join(f"--lock {n}" for n in robot.unactuated)
+            raise ModelError(
+                f"{type(self).__name__} computes a torque on every joint, "
+                f"but joints {names} of {robot.name!r} have no actuator "
+                f"(the URDF's <transmission> elements leave them out), so "
+                f"the plant would not apply it: lock them (locked_joints="
+                f"{list(robot.unactuated)!r}; ftc: {locks}), or, if the "
+                f"file's transmissions are incomplete, load the robot with "
+                f"actuation='all' (ftc: --actuation all)"
             )
         self.robot = robot
 

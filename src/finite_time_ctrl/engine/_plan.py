@@ -88,6 +88,11 @@ def why_not(plant, controllers, dt) -> str | None:
             f"the plant integrates with {plant.integrator!r}; the engine "
             f"has {', '.join(cls.name for cls in INTEGRATORS)}"
         )
+    if not plant.robot.fully_actuated:
+        return (
+            f"joints {', '.join(plant.robot.unactuated)} have no actuator; "
+            f"the engine applies every torque"
+        )
     if plant.steps_exponentially(dt):
         return (
             "the plant integrates its stiff damping and friction with "

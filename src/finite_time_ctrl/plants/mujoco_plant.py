@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ..exceptions import ModelError, SettingError
-from ..robot import Robot
+from ..robot import MIMIC_JOINT, Robot
 from .pinocchio_plant import _check_substeps
 
 #: MuJoCo integrators by the name ``MuJoCoPlant`` takes.
@@ -77,10 +77,15 @@ class MuJoCoPlant:
                 "has none (load it with load_robot(path))"
             )
         if not robot.is_euclidean or robot.has_mimic:
+            joints = _unmapped_joints(robot)
+            names = ", ".join(f"{n!r} ({kind})" for n, kind in joints)
+            locks = " ".join(f"--lock {n}" for n, _ in joints)
             raise ModelError(
                 f"MuJoCoPlant maps revolute and prismatic joints one to one; "
-                f"{robot.name!r} has continuous or mimic joints (lock them "
-                "with locked_joints=, or use PinocchioPlant)"
+                f"{robot.name!r} has {names}: lock them (locked_joints="
+                f"{[n for n, _ in joints]!r}; ftc: {locks}; a mimic joint is "
+                f"locked with the joint it follows), or use PinocchioPlant "
+                f"(ftc: --plant pinocchio)"
             )
         self.robot = robot
         self.integrator = integrator
@@ -117,6 +122,7 @@ class MuJoCoPlant:
         m, d, n = self.model, self.data, self._substeps
         m.opt.timestep = dt / n
         qadr, vadr = self._qadr, self._vadr
+        actuated = self.robot.actuated  # no torque where no actuator
         q_out, v_out = np.empty(q.shape), np.empty(v.shape)
         for i in range(q.shape[0]):
             d.qpos[:] = 0.0
@@ -125,7 +131,7 @@ class MuJoCoPlant:
             d.qfrc_applied[:] = 0.0
             d.qpos[qadr] = q[i]
             d.qvel[vadr] = v[i]
-            d.qfrc_applied[vadr] = tau[i]
+            d.qfrc_applied[vadr] = np.where(actuated, tau[i], 0.0)
             for _ in range(n):
                 self._mj_step(m, d)
             q_out[i], v_out[i] = d.qpos[qadr], d.qvel[vadr]
@@ -167,9 +173,101 @@ def _mujoco_urdf(robot: Robot) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def _unmapped_joints(robot: Robot) -> list:
+    """Return ``(name, kind)`` of the continuous and mimic joints.
+
+    A mimic joint is named by the joint it follows, which locks both.
+    """
+    model = robot.model
+    out = []
+    for i in range(1, model.njoints):
+        joint = model.joints[i]
+        if joint.shortname() == MIMIC_JOINT:
+            primary = next(
+                model.names[k]
+                for k in range(1, model.njoints)
+                if model.joints[k].nq > 0
+                and model.joints[k].idx_q == joint.idx_q
+            )
+            entry = (primary, f"followed by the mimic joint {model.names[i]}")
+        elif joint.nq != joint.nv:
+            entry = (model.names[i], "continuous")
+        else:
+            continue
+        if entry[0] not in [n for n, _ in out]:
+            out.append(entry)
+    return out
+
+
+#: MuJoCo's smallest mass and principal moment of inertia (mjMINVAL).
+_MJ_MINVAL = 1e-15
+
+
+def _check_inertias(robot: Robot, root: ET.Element) -> None:
+    """Refuse, by link, the inertias MuJoCo would not compile.
+
+    The loader accepts what is physical: a rod or a disc (a zero
+    principal moment) and a point mass (zero inertia). MuJoCo needs every
+    given inertia to be positive definite, and a link moved by a joint to
+    have mass and inertia; it said so in its own terms ("mass and inertia
+    of moving bodies must be larger than mjMINVAL").
+
+    Raises:
+        ModelError: Naming the file, the link and its principal moments,
+            with what to do.
+    """
+    moved = {
+        j.find("child").get("link")
+        for j in root.iter("joint")
+        if j.get("type") != "fixed" and j.find("child") is not None
+    }
+    advice = (
+        "give it a small positive one, lock the joint that moves it, or "
+        "use PinocchioPlant (ftc: --plant pinocchio), which takes it"
+    )
+    for link in root.iter("link"):
+        inertial = link.find("inertial")
+        name = link.get("name")
+        if inertial is None:
+            if name in moved:
+                raise ModelError(
+                    f"{robot.urdf_path}: link {name!r} is moved by a joint "
+                    f"but has no <inertial>; MuJoCo needs mass and inertia "
+                    f"there: {advice}"
+                )
+            continue
+        mass = float(inertial.find("mass").get("value"))
+        el = inertial.find("inertia")
+        ixx, ixy, ixz, iyy, iyz, izz = (
+            float(el.get(k))
+            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        )
+        moments = np.linalg.eigvalsh(
+            np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        )
+        shown = np.round(moments, 12).tolist()
+        if np.any(moments != 0.0) and moments[0] <= _MJ_MINVAL:
+            raise ModelError(
+                f"{robot.urdf_path}: link {name!r} has principal moments of "
+                f"inertia {shown} kg m^2: MuJoCo needs each above "
+                f"{_MJ_MINVAL:g} (a rod or a disc of zero thickness is not "
+                f"accepted); {advice}"
+            )
+        if name in moved and (mass <= _MJ_MINVAL or moments[0] <= _MJ_MINVAL):
+            raise ModelError(
+                f"{robot.urdf_path}: link {name!r} is moved by a joint and "
+                f"has mass {mass:g} kg and principal moments {shown} "
+                f"kg m^2: MuJoCo needs a moving link's mass and moments "
+                f"above {_MJ_MINVAL:g} (a point mass is not accepted); "
+                f"{advice}"
+            )
+
+
 def _compile(mujoco, robot):
+    text = _mujoco_urdf(robot)
+    _check_inertias(robot, ET.fromstring(text))
     try:
-        return mujoco.MjModel.from_xml_string(_mujoco_urdf(robot))
+        return mujoco.MjModel.from_xml_string(text)
     except ValueError as err:
         raise ModelError(
             f"MuJoCo cannot compile {robot.name!r} from "

@@ -174,7 +174,12 @@ class PinocchioPlant:
         return n
 
     def step(self, q, v, tau, dt):
-        """Return (q, v) one period ``dt`` later, shapes (N, nq), (N, nv)."""
+        """Return (q, v) one period ``dt`` later, shapes (N, nq), (N, nv).
+
+        A joint without an actuator (:attr:`Robot.actuated`) gets no
+        torque.
+        """
+        tau = self._applied(tau)
         n = self.substeps(dt)
         h = dt / n
         accel, move, method = (
@@ -185,6 +190,12 @@ class PinocchioPlant:
         for _ in range(n):
             q, v = method(accel, move, q, v, tau, h)
         return q, v
+
+    def _applied(self, tau):
+        """Return the torque the actuators apply: none on unactuated joints."""
+        if self.robot.fully_actuated:
+            return tau
+        return np.where(self.robot.actuated, tau, 0.0)
 
     def _method(self, dt):
         """Return ``step(accel, move, q, v, tau, h)`` for the period dt."""
@@ -205,6 +216,7 @@ class PinocchioPlant:
         """
         found = []
         robot = self.robot
+        tau = self._applied(tau)
 
         def accel(Q, V, T):
             A = robot._forward_dynamics(Q, V, T)

@@ -25,6 +25,7 @@ from ._rules import (
 from .fidelity import FIDELITY_REL_TOL, check_inertias_match
 from .meshes import check_geometry_paths, check_mesh_paths
 from .model import check_model, refuse_floating_base
+from .unread import transmission_joints, unread_physics
 from .urdf import check_urdf, parse_urdf_xml
 
 __all__ = [
@@ -44,4 +45,6 @@ __all__ = [
     "inertia_violation",
     "parse_urdf_xml",
     "refuse_floating_base",
+    "transmission_joints",
+    "unread_physics",
 ]

@@ -37,7 +37,9 @@ def refuse_floating_base(model: pin.Model) -> None:
             )
 
 
-def check_model(model: pin.Model, *, strict: bool = True, seed: int = 0):
+def check_model(
+    model: pin.Model, *, strict: bool = True, seed: int = 0, source=None
+):
     """Check the bodies of a Pinocchio model and M(q) at sampled points.
 
     Every body inertia must be physical (:func:`inertia_violation`, mass
@@ -51,17 +53,21 @@ def check_model(model: pin.Model, *, strict: bool = True, seed: int = 0):
         model: A fixed-base Pinocchio model.
         strict: Raise if True, warn if False.
         seed: Seed of the sampled configurations.
+        source: The file the model came from, as the user named it; every
+            message starts with it. None for a model built in code.
 
     Raises:
         ModelError: On the first failed check.
     """
+    where_from = "" if source is None else f"{source}: "
     if model.nv == 0:
         raise ModelError(
-            "the model has no moving joint (nv=0): there is nothing to control"
+            f"{where_from}the model has no moving joint (nv=0): there is "
+            f"nothing to control"
         )
     for i in range(1, model.njoints):
         inertia = model.inertias[i]
-        where = f"the body moved by joint {model.names[i]!r}"
+        where = f"{where_from}the body moved by joint {model.names[i]!r}"
         if not math.isfinite(inertia.mass) or inertia.mass < 0:
             _report(
                 f"{where} has mass {inertia.mass!r}; must be a finite "
@@ -71,11 +77,11 @@ def check_model(model: pin.Model, *, strict: bool = True, seed: int = 0):
         message = inertia_violation(inertia.inertia)
         if message:
             _report(f"{where}: {message}", strict)
-    _check_moving_bodies(model, strict)
-    _check_mass_matrix(model, strict, seed)
+    _check_moving_bodies(model, strict, where_from)
+    _check_mass_matrix(model, strict, seed, where_from)
 
 
-def _check_moving_bodies(model, strict):
+def _check_moving_bodies(model, strict, where_from):
     # A joint whose subtree carries no mass and no inertia adds a zero
     # row and column to M(q).
     carried = np.zeros(model.njoints)
@@ -94,7 +100,8 @@ def _check_moving_bodies(model, strict):
                 "?",
             )
             _report(
-                f"joint {model.names[i]!r} moves no mass and no inertia: "
+                f"{where_from}joint {model.names[i]!r} moves no mass and no "
+                f"inertia: "
                 f"is the <inertial> of link {child!r} missing? Its row of "
                 f"M(q) is zero, so M(q) is singular",
                 strict,
@@ -109,7 +116,7 @@ def _sample_box(model):
     return lo, hi
 
 
-def _check_mass_matrix(model, strict, seed):
+def _check_mass_matrix(model, strict, seed, where_from):
     if model.nv == 0:
         return
     data = model.createData()
@@ -126,13 +133,15 @@ def _check_mass_matrix(model, strict, seed):
         M = pin.crba(model, data, q)
         M = np.triu(M) + np.triu(M, 1).T
         if not np.all(np.isfinite(M)):
-            raise ModelError(f"M(q) is not finite at q={q.tolist()}")
+            raise ModelError(
+                f"{where_from}M(q) is not finite at q={q.tolist()}"
+            )
         ev, vec = np.linalg.eigh(M)
         if ev[0] <= MASS_MATRIX_REL_TOL * max(ev[-1], 0.0):
             j = int(np.argmax(np.abs(vec[:, 0])))
             _report(
-                f"the mass matrix M(q) is not positive definite at "
-                f"q={np.round(q, 6).tolist()}: smallest eigenvalue "
+                f"{where_from}the mass matrix M(q) is not positive definite "
+                f"at q={np.round(q, 6).tolist()}: smallest eigenvalue "
                 f"{ev[0]:.6g} (largest {ev[-1]:.6g}), mostly along joint "
                 f"{names[j]!r}; check the masses and inertias beyond it",
                 strict,

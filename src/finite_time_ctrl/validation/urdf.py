@@ -162,9 +162,16 @@ def _check_structure(path, root):
                 )
             ends[end] = tag.get("link")
             if ends[end] not in seen:
+                fix = ""
+                if ends[end] == "world":
+                    fix = (
+                        ": a file written to be included in a scene (Gazebo, "
+                        'ROS) leaves the world to it; add <link name="world"/>'
+                        " to the file to fix the base to the world there"
+                    )
                 raise ModelError(
                     f"{path}: joint {name!r}: its {end} link {ends[end]!r} "
-                    f"is not defined in the file"
+                    f"is not defined in the file{fix}"
                 )
         if jtype in ("revolute", "prismatic") and el.find("limit") is None:
             raise ModelError(
@@ -244,7 +251,7 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     links = {link.name for link in robot.links}
     joints = {joint.name for joint in robot.joints}
     for joint in robot.joints:
-        where = f"{path.name}: joint {joint.name!r}"
+        where = f"{path}: joint {joint.name!r}"
         if joint.type not in JOINT_TYPES:
             raise ModelError(
                 f"{where} has unknown type {joint.type!r}; URDF joint types "
@@ -272,7 +279,7 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     for link in robot.links:
         if link.inertial is not None:
             _check_inertial(
-                f"{path.name}: link {link.name!r}",
+                f"{path}: link {link.name!r}",
                 link.inertial.mass,
                 link.inertial.inertia,
                 welded

@@ -17,6 +17,7 @@ def robot_for_rollout(
     package_dirs=(),
     strict: bool = True,
     locked_joints=None,
+    actuation=None,
 ):
     """Return the :class:`Robot` to draw ``rollout`` with.
 
@@ -35,6 +36,8 @@ def robot_for_rollout(
             physics check loads with a warning).
         locked_joints: Joints to lock; if None, those the rollout's robot
             had locked (``settings["plant_load"]``), at the same values.
+        actuation: ``load_robot``'s ``actuation``; if None, the rollout's
+            robot's.
 
     Raises:
         RobotNotFoundError: If the robot cannot be found; pass ``robot``.
@@ -48,7 +51,11 @@ def robot_for_rollout(
     recorded = settings.get("plant_load") or {}
     if not isinstance(recorded, dict):
         recorded = {}
-    options = {"package_dirs": package_dirs, "strict": strict}
+    options = {
+        "package_dirs": package_dirs,
+        "strict": strict,
+        "actuation": actuation or recorded.get("actuation"),
+    }
     if locked_joints is not None:
         options["locked_joints"] = list(locked_joints)
     elif recorded.get("locked_joints"):
