@@ -28,6 +28,10 @@ from tests.viewer_testing import (
 
 pytestmark = pytest.mark.browser
 
+#: How long the live replay may take to move the arm [s]: generous, since
+#: the test waits for the motion itself (a loaded machine streams slowly).
+MOVE_TIMEOUT = 120.0
+
 
 @pytest.fixture(scope="module")
 def arm():
@@ -150,23 +154,30 @@ def test_live_replay_in_the_browser_and_clean_exit(
     page, arm, rollout, tmp_path
 ):
     npz = rollout.save(tmp_path / "FIDC.npz")
-    # Quarter speed: the 2 s rollout streams for 8 s once the page is
-    # there, so the SIGINT below lands mid-stream.
-    proc, url, port = start_view(npz, "--speed", "0.25", "--once")
+    # It replays until Ctrl-C (no --once), however slow the machine: the
+    # test waits for the arm to move, not for a fixed time (issue 22: a
+    # 1 s sleep between screenshots failed 2 times in 3 on a loaded
+    # machine), and the SIGINT below lands mid-stream.
+    proc, url, port = start_view(npz, "--speed", "0.25")
     try:
         page.goto(url)
         wait_for_meshes(page, 10)  # 5 visuals, robot and ghost
         rendered(page)
         first = shot(page)
-        time.sleep(1.0)
-        rendered(page)
-        later = shot(page)
+        expected = arm_pixel_fraction(_camera_distance(page))
+        deadline = time.monotonic() + MOVE_TIMEOUT
+        while True:
+            rendered(page)
+            later = shot(page)
+            if changed_fraction(first, later) > 0.2 * expected:
+                break  # the stream moved the arm
+            assert time.monotonic() < deadline, (
+                f"the arm did not move within {MOVE_TIMEOUT} s"
+            )
+            page.wait_for_timeout(100)
         _hide(page, "FIDC")
         empty = shot(page)
-        expected = arm_pixel_fraction(_camera_distance(page))
         assert changed_fraction(first, empty) > 0.5 * expected
-        # 1 s of wall time is 0.25 s of the rollout: the arm has moved.
-        assert changed_fraction(first, later) > 0.2 * expected
         assert children(proc.pid) == []
         proc.send_signal(signal.SIGINT)  # Ctrl-C, mid-stream
         assert proc.wait(timeout=20) == 130, proc.stderr.read()

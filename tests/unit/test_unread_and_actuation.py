@@ -181,7 +181,7 @@ def test_a_law_for_unactuated_joints_runs_with_them_unpushed(elbow_only):
 
 
 def test_messages_name_the_file_as_the_user_gave_it(tmp_path, monkeypatch):
-    bad = write(tmp_path, arm_urdf(ixx="-1"), name="bad.urdf")
+    write(tmp_path, arm_urdf(ixx="-1"), name="bad.urdf")
     monkeypatch.chdir(tmp_path)
     with pytest.raises(ftc.ModelError, match=r"^bad\.urdf: link 'upper'"):
         ftc.load_robot(os.path.join(".", "bad.urdf"))

@@ -16,13 +16,19 @@ distributed = pytest.importorskip("distributed")
 
 @pytest.fixture(scope="module")
 def client():
-    """Two one-thread worker processes on 127.0.0.1, as issue 13 asks."""
+    """Two one-thread worker processes on 127.0.0.1, as issue 13 asks.
+
+    ``dashboard_address=None`` still starts the scheduler's HTTP server on
+    its default port 8787 (distributed's ``start_http_server``), and a
+    test sharing the machine with anything on 8787 then failed on Dask's
+    "port in use" warning: a port the system picks is never taken.
+    """
     cluster = distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,
         host="127.0.0.1",
         processes=True,
-        dashboard_address=None,
+        dashboard_address="127.0.0.1:0",
     )
     with distributed.Client(cluster) as c:
         yield c
@@ -61,3 +67,12 @@ def test_a_worker_killed_mid_study_loses_nothing(client):
     assert killed
     assert (there.groupby("member")["status"].first() == 0).all()
     assert_same_table(here, there)
+
+
+def test_the_cluster_holds_no_fixed_port(client):
+    """Issue 22: the scheduler's HTTP server listened on 8787."""
+    scheduler = client.cluster.scheduler
+    ports = [
+        s.getsockname()[1] for s in scheduler.http_server._sockets.values()
+    ]
+    assert ports and 8787 not in ports
