@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 import pytest
 
@@ -39,11 +40,15 @@ def test_ftc_design_shows_its_progress(tmp_path):
     assert "ftc design" in err and "3/3" in err
 
 
-def test_no_progress_when_stderr_is_not_a_terminal(tmp_path, capsys):
+def test_off_a_terminal_a_quick_job_prints_no_bar(tmp_path, capsys):
+    """A job shorter than the interval prints nothing: no bar codes."""
+    from finite_time_ctrl import progress
     from finite_time_ctrl.cli import main
 
-    assert (
-        main(
+    # No line is due during the run, however slow the machine.
+    progress.INTERVAL, before = 1e9, progress.INTERVAL
+    try:
+        code = main(
             [
                 "paper",
                 "--t-final",
@@ -53,6 +58,34 @@ def test_no_progress_when_stderr_is_not_a_terminal(tmp_path, capsys):
                 str(tmp_path / "o"),
             ]
         )
-        == 0
+    finally:
+        progress.INTERVAL = before
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "ftc paper:" not in err and "\r" not in err
+
+
+def test_off_a_terminal_a_long_job_prints_a_line_every_interval():
+    """Issue 22: ``ftc compare`` printed nothing for 4.5 min off a tty."""
+    import io
+
+    from finite_time_ctrl.progress import ProgressLines
+
+    out = io.StringIO()
+    lines = ProgressLines(
+        40, desc="ftc compare", unit="member", interval=0.01, file=out
     )
-    assert "ftc paper:" not in capsys.readouterr().err
+    lines.update(12)
+    lines.set_postfix_str("scenario friction")
+    deadline = time.monotonic() + 60  # waits for lines, not for a time
+    while out.getvalue().count("\n") < 2:
+        assert time.monotonic() < deadline, out.getvalue()
+        time.sleep(0.01)
+    lines.close()
+    lines.close()
+    first = out.getvalue().splitlines()[0]
+    assert first.startswith("ftc compare: 12/40 members (30 %) after ")
+    assert "left: scenario friction" in first
+    n = out.getvalue().count("\n")
+    time.sleep(0.05)
+    assert out.getvalue().count("\n") == n  # closed: no more lines
