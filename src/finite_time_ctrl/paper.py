@@ -214,7 +214,8 @@ def run_paper(
         except KeyboardInterrupt as err:
             bar.close()
             _keep_what_is_done(staged, rollouts, controllers, figures, err)
-        bar.close()
+        finally:
+            bar.close()  # also on an error: its thread stops printing
         staged.commit()
     if echo is not None:
         echo(format_table(document))

@@ -2,10 +2,12 @@
 
 On a terminal, a tqdm bar on stderr (done, rate, ETA): tqdm handles
 terminal widths, rates and ETAs well. Off a terminal (a log file, CI), a
-bar's carriage returns make no sense, and a silent job looks hung
-(``ftc compare`` printed nothing for 4.5 minutes): one plain line every
-:data:`INTERVAL` seconds instead, from a thread of its own so that it
-comes even while one step takes long. ``--quiet`` on the CLI: nothing.
+bar's carriage returns make no sense, and a silent command looks hung
+(``ftc compare`` printed nothing for 4.5 minutes): ``ftc`` prints one
+plain line every :data:`INTERVAL` seconds instead, from a thread of its
+own so that it comes even while one step takes long (:data:`LINES`); a
+library call off a terminal stays silent. ``--quiet`` on the CLI:
+nothing.
 """
 
 from __future__ import annotations
@@ -16,6 +18,9 @@ import time
 
 #: Seconds between two progress lines off a terminal.
 INTERVAL = 5.0
+#: Whether a job off a terminal prints those lines: the ``ftc`` command
+#: sets it while it runs; a library call leaves it False (silent).
+LINES = False
 
 
 def progress_bar(total: int, *, desc: str, unit: str, show=None, done=0):
@@ -25,14 +30,14 @@ def progress_bar(total: int, *, desc: str, unit: str, show=None, done=0):
         total: How many units the job has.
         desc: What the bar counts for, e.g. ``"ftc paper"``.
         unit: One unit's name, e.g. ``"controller"``.
-        show: ``None``: a bar on a terminal, a line every
-            :data:`INTERVAL` seconds elsewhere; True: a bar; False:
-            nothing.
+        show: ``None``: a bar on a terminal; elsewhere a line every
+            :data:`INTERVAL` seconds if :data:`LINES`, else nothing; True:
+            a bar; False: nothing.
         done: Units already done (a resumed job).
     """
     from tqdm import tqdm
 
-    if show is None and not sys.stderr.isatty():
+    if show is None and not sys.stderr.isatty() and LINES:
         return ProgressLines(
             total, desc=desc, unit=unit, done=done, interval=INTERVAL
         )
@@ -41,7 +46,7 @@ def progress_bar(total: int, *, desc: str, unit: str, show=None, done=0):
         initial=done,
         unit=unit,
         desc=desc,
-        disable=show is False,
+        disable=show is False or (show is None and not sys.stderr.isatty()),
         file=sys.stderr,
         smoothing=0.1,
         mininterval=0.5,

@@ -119,9 +119,15 @@ def main(argv=None) -> int:
 
 
 def _run(args) -> int:
-    """Run the subcommand; a library or file-system error is exit 2."""
+    """Run the subcommand; a library or file-system error is exit 2.
+
+    Long jobs off a terminal print a progress line every few seconds
+    while it runs (:data:`finite_time_ctrl.progress.LINES`).
+    """
+    from .. import progress
     from ..exceptions import FiniteTimeCtrlError
 
+    progress.LINES = True
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:
@@ -129,6 +135,8 @@ def _run(args) -> int:
     except (FiniteTimeCtrlError, OSError) as err:
         print(f"ftc {args.command}: error: {err}", file=sys.stderr)
         return 2
+    finally:
+        progress.LINES = False
 
 
 def _closed_pipe() -> int:

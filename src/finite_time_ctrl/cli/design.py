@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 from ..progress import progress_bar
@@ -18,7 +19,10 @@ rest, --initial-offset from q_d(0)), so that
 
   ftc track ROBOT --gains OUT/gains.json
 
-runs the rollout the design was verified on. Settling is to --tol under
+runs the rollout the design was verified on (with the same --lock: the
+command is printed at the end). A gripper's joints (their names say
+finger or gripper) are locked unless --with-gripper: a finger is no arm
+joint. Settling is to --tol (rad, or m on prismatic joints) under
 the exact-model error dynamics, Eq. (9). The sampled loop shifts it by
 O(dt) ("T sim"); the verification runs dt and dt/2 and extrapolates to
 dt -> 0 ("T dt->0"), which must meet T* within two periods, and reports
@@ -73,7 +77,8 @@ def add_parser(sub) -> None:
         "--effort-limits",
         default=None,
         metavar="X[,X...]",
-        help="effort limits per joint for --effort-budget [N m] (default: "
+        help="effort limits per joint for --effort-budget [N m, or N on "
+        "prismatic joints] (default: "
         "the URDF's)",
     )
     p.add_argument(
@@ -116,6 +121,11 @@ def add_parser(sub) -> None:
     add_robot_options(p)
     add_tracking_options(p)
     p.add_argument(
+        "--with-gripper",
+        action="store_true",
+        help="also design gains for the gripper's joints (locked otherwise)",
+    )
+    p.add_argument(
         "--quiet", action="store_true", help="no progress bar on stderr"
     )
     p.add_argument(
@@ -144,7 +154,88 @@ def run(args) -> int:
         report = _design_into(out, args)
         out.commit(verified=report["verified"])
     print(f"wrote {', '.join(out.names)}, manifest.json to {args.out}")
+    locks = "".join(f" --lock {j}" for j in args.lock)
+    gains = Path(args.out) / "gains.json"
+    print(f"track with them: ftc track {args.robot}{locks} --gains {gains}")
     return 0 if report["verified"] else 1
+
+
+def _design_and_verify(args, robot, trajectory, q0, T_star, t_final, bar):
+    """Design the gains, check the effort budget, verify at dt and dt/2.
+
+    Returns:
+        ``(design, effort or None, {dt: settling times})``.
+
+    Raises:
+        SettingError: If the budget cannot be met or a verification
+            rollout fails.
+    """
+    import numpy as np
+
+    from .. import design
+    from ..exceptions import SettingError
+    from ..metrics import settling_time
+    from ..simulate import simulate
+    from ._reference import numbers
+
+    kw = {} if args.damping is None else {"damping": args.damping}
+    bar.set_postfix_str("gains")
+    d = design.fidc_gains_for(
+        robot,
+        trajectory,
+        q0,
+        settling_time=T_star,
+        a1=args.a1,
+        tol=args.tol,
+        **kw,
+    )
+    bar.update(1)
+    effort = None
+    if args.effort_budget is not None:
+        limits = None
+        if args.effort_limits is not None:
+            limits = np.broadcast_to(
+                numbers(args.effort_limits, "--effort-limits", size=robot.nv),
+                (robot.nv,),
+            )
+        bar.set_postfix_str("effort budget")
+        effort = design.fastest_within_effort(
+            robot,
+            trajectory,
+            q0,
+            d,
+            budget=args.effort_budget,
+            t_final=t_final,
+            dt=args.dt,
+            limits=limits,
+        )
+        bar.update(1)
+        if effort.speedup < 1.0:
+            fastest = T_star / effort.speedup
+            raise SettingError(
+                f"--settle {T_star:g} needs more than --effort-budget "
+                f"{args.effort_budget:g} of the effort limits: the fastest "
+                f"design within it settles in {fastest:.4g} s (speed-up "
+                f"{effort.speedup:.4g}); ask --settle {1.01 * fastest:.3g} "
+                f"or a larger budget"
+            )
+    ctrl = d.controller(robot)
+    sim_T = {}
+    for dt in (args.dt, 0.5 * args.dt):
+        bar.set_postfix_str(f"verify at dt={dt:g} s")
+        ro = simulate(
+            robot, ctrl, trajectory, q0, t_final=t_final, dt=dt, throw=False
+        )
+        bar.update(1)
+        if not ro.success:
+            raise SettingError(
+                f"the verification rollout failed: {ro.message}; try a "
+                f"smaller --dt or a longer --settle"
+            )
+        sim_T[dt] = np.array(
+            [np.inf if s is None else s for s in settling_time(ro, args.tol)]
+        )
+    return d, effort, sim_T
 
 
 def _design_into(out, args) -> dict:
@@ -154,9 +245,9 @@ def _design_into(out, args) -> dict:
     from .. import design
     from .._checks import MAX_PERIODS, period_count
     from ..exceptions import SettingError
-    from ..metrics import settling_time
     from ..simulate import simulate
-    from ._reference import center_and_span, numbers, reference
+    from ..units import gripper_joints, joint_units, per_unit
+    from ._reference import center_and_span, reference
 
     if not math.isfinite(args.initial_offset):
         raise SettingError(
@@ -164,6 +255,19 @@ def _design_into(out, args) -> dict:
             f"{args.initial_offset!r}"
         )
     robot = load_cli_robot("design", args, args.robot, locked_joints=args.lock)
+    grippers = [] if args.with_gripper else gripper_joints(robot)
+    if grippers:
+        print(
+            f"ftc design: locking the gripper's joints "
+            f"{', '.join(grippers)} (a finger is no arm joint; "
+            f"--with-gripper designs them too)",
+            file=sys.stderr,
+        )
+        args.lock = [*args.lock, *grippers]
+        robot = load_cli_robot(
+            "design", args, args.robot, locked_joints=args.lock
+        )
+    units = joint_units(robot)
     center, span = center_and_span(robot)
     args.trajectory, args.center, args.file = "sinusoid", None, None
     trajectory = reference(args, robot, center, span)
@@ -188,72 +292,19 @@ def _design_into(out, args) -> dict:
             f"--t-final must exceed --settle to verify it; got t_final="
             f"{t_final!r} s, settle={T_star!r} s"
         )
-    kw = {} if args.damping is None else {"damping": args.damping}
     bar = progress_bar(
         3 + (args.effort_budget is not None),
         desc="ftc design",
         unit="step",
         show=False if args.quiet else None,
     )
-    bar.set_postfix_str("gains")
-    d = design.fidc_gains_for(
-        robot,
-        trajectory,
-        q0,
-        settling_time=T_star,
-        a1=args.a1,
-        tol=args.tol,
-        **kw,
-    )
-    bar.update(1)
-    effort = None
-    limits = None
-    if args.effort_limits is not None:
-        limits = np.broadcast_to(
-            numbers(args.effort_limits, "--effort-limits", size=robot.nv),
-            (robot.nv,),
+    try:
+        d, effort, sim_T = _design_and_verify(
+            args, robot, trajectory, q0, T_star, t_final, bar
         )
-    if args.effort_budget is not None:
-        bar.set_postfix_str("effort budget")
-        effort = design.fastest_within_effort(
-            robot,
-            trajectory,
-            q0,
-            d,
-            budget=args.effort_budget,
-            t_final=t_final,
-            dt=args.dt,
-            limits=limits,
-        )
-        bar.update(1)
-        if effort.speedup < 1.0:
-            bar.close()
-            fastest = T_star / effort.speedup
-            raise SettingError(
-                f"--settle {T_star:g} needs more than --effort-budget "
-                f"{args.effort_budget:g} of the effort limits: the fastest "
-                f"design within it settles in {fastest:.4g} s (speed-up "
-                f"{effort.speedup:.4g}); ask --settle {1.01 * fastest:.3g} "
-                f"or a larger budget"
-            )
+    finally:
+        bar.close()  # also on an error: its thread stops printing
     ctrl = d.controller(robot)
-    sim_T = {}
-    for dt in (args.dt, 0.5 * args.dt):
-        bar.set_postfix_str(f"verify at dt={dt:g} s")
-        ro = simulate(
-            robot, ctrl, trajectory, q0, t_final=t_final, dt=dt, throw=False
-        )
-        bar.update(1)
-        if not ro.success:
-            bar.close()
-            raise SettingError(
-                f"the verification rollout failed: {ro.message}; try a "
-                f"smaller --dt or a longer --settle"
-            )
-        sim_T[dt] = np.array(
-            [np.inf if s is None else s for s in settling_time(ro, args.tol)]
-        )
-    bar.close()
     ro = simulate(robot, ctrl, trajectory, q0, t_final=t_final, dt=args.dt)
     # The hold shifts the sampled transient by O(dt); two periods remove
     # that term (Richardson), leaving the sample grid's quantization
@@ -271,23 +322,30 @@ def _design_into(out, args) -> dict:
     within = True if effort is None else bool(np.all(peak <= effort.limit))
     names = robot.velocity_names
     head = (
-        f"{'joint':<24} {'Kp':>10} {'Kd':>9} {'T pred':>7} {'T sim':>7} "
-        f"{'T dt->0':>7} {'|tau| pred':>10} {'|tau| sim':>10} {'floor':>9}"
+        f"{'joint':<24} {'units':<8} {'Kp':>10} {'Kd':>9} {'T pred':>7} "
+        f"{'T sim':>7} {'T dt->0':>7} {'|tau| pred':>10} {'|tau| sim':>10} "
+        f"{'floor':>9}"
     )
     lines = [head, "-" * len(head)]
     for j in range(robot.nv):
+        u = units[j]
         lines.append(
-            f"{names[j][:24]:<24} {d.Kp[j]:>10.4g} {d.Kd[j]:>9.4g} "
+            f"{names[j][:24]:<24} {u.position + ', ' + u.effort:<8} "
+            f"{d.Kp[j]:>10.4g} {d.Kd[j]:>9.4g} "
             f"{d.predicted[j]:>7.4f} {T_dt[j]:>7.4f} {T_zero[j]:>7.4f} "
             f"{predicted_peak[j]:>10.4g} {peak[j]:>10.4g} {floor[j]:>9.2e}"
         )
     print("\n".join(lines))
     print(
-        f"a1={d.a1:g}, a2={d.a2:.6g}; settling to {args.tol:g} rad; "
-        f"verified over {t_final:g} s at dt={args.dt:g} s"
+        f"a1={d.a1:g}, a2={d.a2:.6g}; settling to "
+        f"{per_unit(args.tol, units)}; verified over {t_final:g} s at "
+        f"dt={args.dt:g} s"
     )
     report = {
         "robot": robot.name,
+        "locked_joints": list(args.lock),
+        "joint_names": list(names),
+        "units": [{"error": u.position, "effort": u.effort} for u in units],
         "settle": T_star,
         "tol": args.tol,
         "dt": args.dt,
@@ -309,7 +367,8 @@ def _design_into(out, args) -> dict:
     if effort is not None:
         print(
             f"effort budget {args.effort_budget:g}: peak |tau| within "
-            f"{np.round(effort.limit, 3).tolist()} N m: "
+            f"{np.round(effort.limit, 3).tolist()} "
+            f"({per_unit(1, units, 'effort')[2:]}): "
             f"{'yes' if within else 'NO'}; the fastest uniform speed-up "
             f"within it is c={effort.speedup:.4g} (settling "
             f"{T_star / effort.speedup:.4g} s)"
@@ -326,7 +385,7 @@ def _design_into(out, args) -> dict:
         dt_max = design.largest_period(floor, args.dt, args.accuracy, d.a1)
         print(
             f"floor ~ dt^{design.floor_exponent(d.a1):g}: the largest dt "
-            f"for |e| <= {args.accuracy:g} rad is {dt_max:.3g} s"
+            f"for |e| <= {per_unit(args.accuracy, units)} is {dt_max:.3g} s"
         )
         report["accuracy"] = {"target": args.accuracy, "largest_dt": dt_max}
     out.write_text("gains.json", json.dumps(d.gains, indent=2) + "\n")

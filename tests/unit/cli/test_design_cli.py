@@ -81,7 +81,10 @@ def test_design_writes_gains_that_ftc_track_reads(tmp_path, capsys):
     ],
 )
 def test_design_errors_are_one_line_and_exit_2(argv, match, tmp_path, capsys):
-    status = main(["design", "paper_2dof", *argv, "--out", str(tmp_path)])
+    # --quiet: off a terminal a run longer than 5 s prints progress lines.
+    status = main(
+        ["design", "paper_2dof", *argv, "--quiet", "--out", str(tmp_path)]
+    )
     err = capsys.readouterr().err
     assert status == 2
     assert match in err and len(err.strip().splitlines()) == 1
@@ -106,3 +109,62 @@ def test_design_numbers_must_be_finite(option, capsys, tmp_path):
     assert status == 2
     err = capsys.readouterr().err
     assert "must be a finite number" in err and option in err
+
+
+_FINGER = """
+  <link name="finger"><inertial><origin xyz="0 0 -0.02"/>
+    <mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5"
+    iyz="0" izz="1e-5"/></inertial></link>
+  <joint name="finger_joint" type="prismatic"><parent link="fore"/>
+    <child link="finger"/><origin xyz="0 0 -0.5"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>
+"""
+
+
+def test_design_locks_a_finger_and_says_how_to_track(tmp_path, capsys):
+    """Issue 22: ftc design panda designed gains for a finger."""
+    from tests.unit._urdf import arm_urdf, write
+
+    urdf = write(tmp_path, arm_urdf(extra=_FINGER))
+    out = tmp_path / "design"
+    status = main(
+        ["design", str(urdf), "--settle", "0.8", "--quiet", "--out", str(out)]
+    )
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    assert "locking the gripper's joints finger_joint" in captured.err
+    assert "finger_joint" not in captured.out.split("track with them")[0]
+    assert (
+        f"track with them: ftc track {urdf} --lock finger_joint --gains "
+        f"{out / 'gains.json'}" in captured.out
+    )
+    report = json.loads((out / "design.json").read_text())
+    assert report["locked_joints"] == ["finger_joint"]
+
+
+def test_design_labels_a_prismatic_joint_in_metres_and_newtons(
+    tmp_path, capsys
+):
+    """Issue 22: a prismatic joint was "80.0 N m", settled to "rad"."""
+    from tests.unit._urdf import arm_urdf, write
+
+    urdf = write(tmp_path, arm_urdf(elbow_type="prismatic"))
+    status = main(
+        [
+            "design",
+            str(urdf),
+            "--settle",
+            "0.8",
+            "--quiet",
+            "--out",
+            str(tmp_path / "d"),
+        ]
+    )
+    printed = capsys.readouterr().out
+    assert status in (0, 1), printed
+    rows = {line.split()[0]: line for line in printed.splitlines()[2:4]}
+    assert rows["shoulder"].split()[1:4] == ["rad,", "N", "m"]
+    assert rows["elbow"].split()[1:3] == ["m,", "N"]
+    assert "settling to 0.001 rad or m" in printed
+    report = json.loads((tmp_path / "d" / "design.json").read_text())
+    assert report["units"][1] == {"error": "m", "effort": "N"}

@@ -40,8 +40,8 @@ def test_ftc_design_shows_its_progress(tmp_path):
     assert "ftc design" in err and "3/3" in err
 
 
-def test_off_a_terminal_a_quick_job_prints_no_bar(tmp_path, capsys):
-    """A job shorter than the interval prints nothing: no bar codes."""
+def test_off_a_terminal_ftc_prints_lines_not_a_bar(tmp_path, capsys):
+    """Off a terminal: no bar codes, and no line before the interval."""
     from finite_time_ctrl import progress
     from finite_time_ctrl.cli import main
 
@@ -89,3 +89,13 @@ def test_off_a_terminal_a_long_job_prints_a_line_every_interval():
     n = out.getvalue().count("\n")
     time.sleep(0.05)
     assert out.getvalue().count("\n") == n  # closed: no more lines
+
+
+def test_a_library_call_off_a_terminal_stays_silent(capsys):
+    from finite_time_ctrl import progress
+
+    bar = progress.progress_bar(3, desc="study", unit="member")
+    assert not isinstance(bar, progress.ProgressLines)
+    bar.update(3)
+    bar.close()
+    assert capsys.readouterr().err == ""

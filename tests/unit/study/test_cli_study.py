@@ -56,7 +56,10 @@ def test_study_writes_table_summary_figures_manifest(tmp_path):
         cwd=tmp_path,
     )
     assert done.returncode == 0, done.stderr
-    assert done.stderr == ""  # not a terminal: no progress bar
+    # Not a terminal: no bar, at most a progress line every 5 s.
+    assert all(
+        line.startswith("study: ") for line in done.stderr.splitlines()
+    ), done.stderr
     out = tmp_path / "o"
     table = pd.read_parquet(out / "table.parquet")
     assert len(table) == 2 * 2 * 2 * 2  # Kp x a1 x seeds, 2 joints each
