@@ -270,8 +270,8 @@ def _compile(mujoco, robot):
         return mujoco.MjModel.from_xml_string(text)
     except ValueError as err:
         raise ModelError(
-            f"MuJoCo cannot compile {robot.name!r} from "
-            f"{robot.urdf_path}: {err}"
+            f"{robot.urdf_path}: MuJoCo cannot compile {robot.name!r}: "
+            f"{' '.join(str(err).split())}"
         ) from err
 
 
