@@ -134,19 +134,17 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     """Run the comparison and write its outputs."""
     from ..comparison import (
-        SCENARIOS,
         compare,
         comparison_gains,
         read_scenarios,
+        scenarios_for,
     )
     from ..comparison._outputs import stage_outputs
     from ..outputs import OutputDir
     from ..study.executors import ProcessExecutor, resolve
 
     if args.list_scenarios:
-        width = max(len(n) for n in SCENARIOS)
-        for name, s in SCENARIOS.items():
-            print(f"{name:<{width}}  {s.description}")
+        _list_scenarios(args, scenarios_for)
         return 0
     scenarios, gains = [], {}
     if args.scenarios_file is not None:
@@ -209,9 +207,10 @@ def run(args) -> int:
             executor.close()
         seconds = time.perf_counter() - start
         # What each scenario was, for the record (names alone may change).
+        sized = scenarios_for(robot)
         out.settings["scenario_definitions"] = [
-            (SCENARIOS[s] if isinstance(s, str) else s).describe()
-            for s in (list(SCENARIOS) if scenarios is None else scenarios)
+            (sized[s] if isinstance(s, str) else s).describe()
+            for s in (list(sized) if scenarios is None else scenarios)
         ]
         stage_outputs(
             table,
@@ -240,3 +239,24 @@ def _names(text: str, option: str) -> list:
             f"{option} is a comma-separated list of names; got {text!r}"
         )
     return names
+
+
+def _list_scenarios(args, scenarios_for) -> None:
+    """Print the built-in scenarios with the magnitudes for --robot."""
+    from ..comparison.builtin import reference_scales, robot_scales
+
+    robot = load_cli_robot(
+        "compare", args, args.robot, locked_joints=args.lock
+    )
+    sized = scenarios_for(robot)
+    inertia, mass = robot_scales(robot)
+    paper_inertia, paper_mass = reference_scales()
+    print(
+        f"for {robot.name}: torques sized for its least inertial joint "
+        f"(smallest M_jj {inertia:.3g} kg m^2 at neutral; the paper's "
+        f"arm: {paper_inertia:.3g}), payloads for its mass ({mass:.3g} kg; "
+        f"the paper's arm: {paper_mass:.3g})"
+    )
+    width = max(len(n) for n in sized)
+    for name, s in sized.items():
+        print(f"{name:<{width}}  {s.description}")

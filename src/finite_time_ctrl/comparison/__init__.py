@@ -10,7 +10,7 @@ docs/compare.md.
 from ._outputs import COLUMNS, write_outputs
 from ._run import compare, comparison_gains
 from ._spec import read_scenarios
-from .builtin import SCENARIOS
+from .builtin import SCENARIOS, scenarios_for
 from .scenario import Scenario
 
 __all__ = [
@@ -20,5 +20,6 @@ __all__ = [
     "compare",
     "comparison_gains",
     "read_scenarios",
+    "scenarios_for",
     "write_outputs",
 ]

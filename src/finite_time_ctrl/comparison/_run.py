@@ -11,7 +11,7 @@ from ..exceptions import SettingError
 from ..robot import Robot
 from ..study import METRICS, Study, run_study
 from ..study.executors import resolve
-from .builtin import SCENARIOS
+from .builtin import SCENARIOS, scenarios_for
 from .scenario import Scenario
 
 #: The first columns of the table, in order; the metrics follow.
@@ -53,9 +53,10 @@ def compare(
         controllers: CLI names (``ftc track --controller``); ``None``:
             every registered controller.
         scenarios: Built-in scenario names
-            (:data:`~finite_time_ctrl.comparison.SCENARIOS`) or
-            :class:`~finite_time_ctrl.comparison.Scenario` objects;
-            ``None``: every built-in one.
+            (:data:`~finite_time_ctrl.comparison.SCENARIOS`, sized for the
+            robot by :func:`~finite_time_ctrl.comparison.scenarios_for`)
+            or :class:`~finite_time_ctrl.comparison.Scenario` objects
+            (used as they are); ``None``: every built-in one.
         seeds: Monte-Carlo seeds per controller and scenario, >= 1.
         seed: Entropy of every draw (noise, payloads, disturbances).
         t_final: Horizon [s], a multiple of ``dt``.
@@ -93,7 +94,7 @@ def compare(
 
     if not isinstance(robot, Robot):
         robot = load_robot(robot, **(robot_options or {}))
-    chosen = _scenarios(scenarios)
+    chosen = _scenarios(scenarios, scenarios_for(robot))
     table_gains = comparison_gains(robot, controllers, gains)
     studies = [
         _study(
@@ -151,17 +152,18 @@ def _controller_names(controllers) -> list:
     return names
 
 
-def _scenarios(scenarios) -> list:
+def _scenarios(scenarios, sized) -> list:
+    """The scenarios asked for; built-in names give ``sized``'s."""
     if scenarios is None:
-        return list(SCENARIOS.values())
+        return list(sized.values())
     if isinstance(scenarios, (str, Scenario)):
         scenarios = [scenarios]
     out = []
     for s in scenarios:
         if isinstance(s, Scenario):
             out.append(s)
-        elif isinstance(s, str) and s in SCENARIOS:
-            out.append(SCENARIOS[s])
+        elif isinstance(s, str) and s in sized:
+            out.append(sized[s])
         else:
             raise SettingError(
                 f"no scenario is named {s!r}; the built-in ones are "

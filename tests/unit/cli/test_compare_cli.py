@@ -251,7 +251,8 @@ payload_frame = "joint2"
 
 def test_list_scenarios_prints_every_built_in_one(capsys):
     assert main(["compare", "--list-scenarios"]) == 0
-    lines = capsys.readouterr().out.splitlines()
+    header, *lines = capsys.readouterr().out.splitlines()
+    assert header.startswith("for paper_2dof: torques sized for")
     assert [line.split()[0] for line in lines] == list(SCENARIOS)
 
 
