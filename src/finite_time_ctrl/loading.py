@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import difflib
 import functools
-import numbers
 import os
 import tempfile
 import warnings
@@ -23,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._actuation import unactuated_joints
-from ._checks import real_array, shown
+from ._checks import integer_at_least_one, real_array, shown
 from ._packages import search_dirs
 from .exceptions import (
     ModelError,
@@ -254,14 +253,7 @@ def _check_arguments(name_or_path, max_nv) -> None:
             f"pin.Model or a pin.RobotWrapper; got "
             f"{type(name_or_path).__name__} {shown(name_or_path)}"
         )
-    if (
-        isinstance(max_nv, bool)
-        or not isinstance(max_nv, numbers.Integral)
-        or max_nv < 1
-    ):
-        raise SettingError(
-            f"max_nv must be an integer >= 1; got max_nv={shown(max_nv)}"
-        )
+    integer_at_least_one(max_nv, "max_nv", "load_robot")
 
 
 def _check_size(model: pin.Model, max_nv: int) -> None:
