@@ -14,7 +14,14 @@ ERROR_FLOOR = 1e-16
 
 
 def tracking_figures(
-    rollout, out_dir, *, prefix="", fmt="png", dpi=100
+    rollout,
+    out_dir,
+    *,
+    prefix="",
+    fmt="png",
+    dpi=100,
+    units=None,
+    label=None,
 ) -> list[Path]:
     """Write the errors and torques of a rollout, one panel per joint.
 
@@ -29,6 +36,11 @@ def tracking_figures(
         prefix: Prefix of the file names.
         fmt: ``"png"``, ``"pdf"`` or ``"svg"``.
         dpi: Resolution of raster formats [dots per inch].
+        units: Per velocity, its :class:`~finite_time_ctrl.units.JointUnits`
+            (:func:`~finite_time_ctrl.units.joint_units` of the robot):
+            each panel's axis says rad or m, N m or N. None: "rad or m".
+        label: The controller's name in the titles; the rollout's
+            controller class if None.
 
     Returns:
         The paths written: ``errors.<fmt>`` and ``torques.<fmt>``.
@@ -45,27 +57,37 @@ def tracking_figures(
     names += [f"v{j}" for j in range(len(names), nv)]
     title = (
         f"{rollout.settings.get('plant', '')}: "
-        f"{rollout.controller_name}, dt={rollout.settings.get('dt')} s"
+        f"{label or rollout.controller_name}, "
+        f"dt={rollout.settings.get('dt')} s"
     )
     paths = []
-    for kind, values, label in (
+    for kind, values, quantity in (
         ("errors", np.maximum(np.abs(rollout.e), ERROR_FLOOR), "|e|"),
-        ("torques", rollout.tau, "tau"),
+        ("torques", rollout.tau, "τ"),
     ):
         fig, axes = plt.subplots(
-            nv, 1, sharex=True, figsize=(8, 1.2 + 1.1 * nv), squeeze=False
+            nv, 1, sharex=True, figsize=(8, 1.4 + 1.3 * nv), squeeze=False
         )
         for j, ax in enumerate(axes[:, 0]):
             ax.plot(rollout.t, values[:, j], color=f"C{j % 10}", lw=1.0)
             if kind == "errors":
                 ax.set_yscale("log")
-            ax.set_ylabel(f"{label} {names[j]}", fontsize=7)
+            unit = _unit(units, j, kind)
+            ax.set_ylabel(f"{names[j]}\n{quantity} [{unit}]", fontsize=9)
+            ax.tick_params(labelsize=8)
             ax.grid(True, alpha=0.3)
-        axes[-1, 0].set_xlabel("t [s]")
-        unit = "[rad or m]" if kind == "errors" else "[N m or N]"
-        fig.suptitle(f"{title}; {label} per joint {unit}", fontsize=9)
+        axes[-1, 0].set_xlabel("time [s]", fontsize=9)
+        what = "tracking error" if kind == "errors" else "joint torque"
+        fig.suptitle(f"{title}: {what} per joint", fontsize=10)
         fig.tight_layout()
         paths.append(out_dir / f"{prefix}{kind}.{fmt}")
         atomic_write(paths[-1], lambda f: fig.savefig(f, format=fmt, dpi=dpi))
         plt.close(fig)
     return paths
+
+
+def _unit(units, j, kind) -> str:
+    """The unit of joint ``j``'s panel: its own, or both kinds if unknown."""
+    if units is None:
+        return "rad or m" if kind == "errors" else "N m or N"
+    return units[j].position if kind == "errors" else units[j].effort

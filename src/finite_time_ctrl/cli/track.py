@@ -267,9 +267,15 @@ def _rollout_into(out, args):
     out.add("rollout.npz")
     if not args.no_figures:
         from ..tracking_figures import tracking_figures
+        from ..units import joint_units
 
         for p in tracking_figures(
-            rollout, out.staging, fmt=args.format, dpi=args.dpi
+            rollout,
+            out.staging,
+            fmt=args.format,
+            dpi=args.dpi,
+            units=joint_units(robot),
+            label=name,
         ):
             out.add(p.name)
     return robot, name, rollout

@@ -136,3 +136,35 @@ def test_robots_lists_the_example_robot_data_arms(capsys):
     assert rows["kinova"]["nq"] == 9 and rows["kinova"]["nv"] == 6
     assert rows["ur5"]["source"].startswith("example-robot-data")
     assert all(r["error"] is None for r in rows.values())
+
+
+def test_track_figures_label_each_axis_with_its_joints_unit(tmp_path):
+    """Issue 22: units only in titles ("[rad or m]" on any arm), 6-7 pt
+    labels, and the wrapper's class as the controller's name."""
+    import matplotlib
+
+    from tests.unit._urdf import arm_urdf, write
+
+    urdf = write(tmp_path, arm_urdf(elbow_type="prismatic"))
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        assert (
+            main(
+                [
+                    "track",
+                    str(urdf),
+                    "--t-final",
+                    "0.1",
+                    "--format",
+                    "svg",
+                    "--out",
+                    str(tmp_path / "o"),
+                ]
+            )
+            == 0
+        )
+    errors = (tmp_path / "o" / "errors.svg").read_text()
+    torques = (tmp_path / "o" / "torques.svg").read_text()
+    assert "|e| [rad]" in errors and "|e| [m]" in errors
+    assert "τ [N m]" in torques and "τ [N]" in torques
+    assert "rad or m" not in errors and "time [s]" in errors
+    assert "FIDC" in errors
