@@ -181,7 +181,7 @@ def test_armature_scalar_and_pickling():
     [
         ([0.1, 0.2, 0.3], ShapeError, r"armature has shape \(3,\)"),
         ([0.1, -0.2], ModelError, r"armature\[1\]=-0.2"),
-        ([0.1, np.nan], ModelError, r"finite and >= 0 \[kg m\^2\]"),
+        ([0.1, np.nan], ModelError, r"must lie in \[0, 1e\+09\] \[kg m\^2\]"),
     ],
 )
 def test_bad_armature_is_refused_naming_it(value, error, pattern):
