@@ -38,6 +38,7 @@ _EXPORTS = {
     "LimitWarning": ".exceptions",
     "ModelError": ".exceptions",
     "ModelWarning": ".exceptions",
+    "PluginError": ".exceptions",
     "RobotNotFoundError": ".exceptions",
     "RolloutFileError": ".exceptions",
     "SettingError": ".exceptions",
@@ -45,21 +46,27 @@ _EXPORTS = {
     "SimulationError": ".exceptions",
     "TrajectoryError": ".exceptions",
     "ViewerError": ".exceptions",
+    "Pipeline": ".pipeline",
     "PinocchioPlant": ".plants",
     "Plant": ".plants",
     "Robot": ".robot",
     "Rollout": ".rollout",
     "check_limits": ".limits",
     "compare": ".comparison",
-    "known_robots": ".registry",
+    "known_robots": ".robot_names",
     "load_robot": ".loading",
     "sig": "._sig",
     "simulate": ".simulate",
     "simulate_batch": ".simulate",
+    "actuators": None,
     "design": None,
+    "disturbances": None,
+    "estimators": None,
     "integrators": None,
     "metrics": None,
     "plants": None,
+    "registry": None,
+    "sensors": None,
     "trajectories": None,
 }
 
@@ -77,7 +84,9 @@ __all__ = [
     "ModelError",
     "ModelWarning",
     "PID",
+    "Pipeline",
     "PinocchioPlant",
+    "PluginError",
     "Plant",
     "Robot",
     "RobotNotFoundError",
@@ -90,14 +99,19 @@ __all__ = [
     "TrajectoryError",
     "ViewerError",
     "__version__",
+    "actuators",
     "check_limits",
     "compare",
     "design",
+    "disturbances",
+    "estimators",
     "integrators",
     "known_robots",
     "load_robot",
     "metrics",
     "plants",
+    "registry",
+    "sensors",
     "sig",
     "simulate",
     "simulate_batch",
@@ -146,7 +160,18 @@ def __dir__():
 
 
 if TYPE_CHECKING:  # what static tools see: the eager imports
-    from . import design, integrators, metrics, plants, trajectories
+    from . import (
+        actuators,
+        design,
+        disturbances,
+        estimators,
+        integrators,
+        metrics,
+        plants,
+        registry,
+        sensors,
+        trajectories,
+    )
     from ._sig import sig
     from .comparison import compare
     from .controllers import (
@@ -166,6 +191,7 @@ if TYPE_CHECKING:  # what static tools see: the eager imports
         LimitWarning,
         ModelError,
         ModelWarning,
+        PluginError,
         RobotNotFoundError,
         RolloutFileError,
         SettingError,
@@ -176,8 +202,9 @@ if TYPE_CHECKING:  # what static tools see: the eager imports
     )
     from .limits import check_limits
     from .loading import load_robot
+    from .pipeline import Pipeline
     from .plants import PinocchioPlant, Plant
-    from .registry import known_robots
     from .robot import Robot
+    from .robot_names import known_robots
     from .rollout import Rollout
     from .simulate import simulate, simulate_batch

@@ -54,13 +54,18 @@ def integer_at_least_one(value, name: str, owner: str) -> int:
     Raises:
         SettingError: Naming the owner, the setting, the range and the value.
     """
+    return _integer_at_least(value, 1, name, owner)
+
+
+def _integer_at_least(value, low: int, name: str, owner: str) -> int:
     if (
         isinstance(value, bool)
         or not isinstance(value, numbers.Integral)
-        or value < 1
+        or value < low
     ):
         raise SettingError(
-            f"{owner}: {name} must be an integer >= 1; got {name}={value!r}"
+            f"{owner}: {name} must be an integer >= {low}; got "
+            f"{name}={value!r}"
         )
     return int(value)
 
@@ -120,3 +125,83 @@ def period_count(t_final: float, dt: float, names=("t_final", "dt")) -> int:
             f"lengthen {dt_name} or shorten {t_name}"
         )
     return round(ratio)
+
+
+def per_joint(value, nv: int, name: str, owner: str, unit: str = ""):
+    """Return a per-joint setting as a read-only float array (nv,).
+
+    Args:
+        value: A number (every joint) or a sequence of nv numbers.
+        nv: Number of velocities.
+        name: Its name, for the message.
+        owner: What takes it, for the message.
+        unit: Its unit, e.g. ``"[rad]"``, for the message.
+
+    Raises:
+        SettingError: If it is not a number or nv numbers, all finite.
+    """
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is not None and arr.ndim == 0:
+        arr = np.full(nv, float(arr))
+    unit = f" {unit}" if unit else ""
+    if (
+        arr is None
+        or isinstance(value, bool)
+        or arr.shape != (nv,)
+        or not np.all(np.isfinite(arr))
+    ):
+        raise SettingError(
+            f"{owner}: {name} must be a finite number{unit} or {nv} of them "
+            f"(one per joint); got {name}={value!r}"
+        )
+    arr.flags.writeable = False
+    return arr
+
+
+def non_negative_per_joint(value, nv: int, name: str, owner: str, unit=""):
+    """Return a per-joint setting >= 0 as a read-only float array (nv,).
+
+    Raises:
+        SettingError: As :func:`per_joint`, or if an entry is negative.
+    """
+    arr = per_joint(value, nv, name, owner, unit)
+    if np.any(arr < 0):
+        i = int(np.argmax(arr < 0))
+        raise SettingError(
+            f"{owner}: {name} must be >= 0 on every joint; got "
+            f"{name}[{i}]={float(arr[i])!r}"
+        )
+    return arr
+
+
+def seed_value(value, owner: str) -> int:
+    """Return a random seed: an integer >= 0.
+
+    Raises:
+        SettingError: If it is not one (a bool is not a seed).
+    """
+    return _integer_at_least(value, 0, "seed", owner)
+
+
+def positive_per_joint(value, nv: int, name: str, owner: str, unit: str = ""):
+    """Return a per-joint bound > 0 (``inf``: none) as a read-only (nv,).
+
+    Raises:
+        SettingError: If it is not a number or nv numbers, each > 0 (NaN
+            is not).
+    """
+    try:
+        arr = np.array(np.broadcast_to(np.asarray(value, float), (nv,)))
+    except (TypeError, ValueError):
+        arr = np.full(nv, np.nan)
+    if isinstance(value, bool) or not np.all(arr > 0):
+        unit = f" {unit}" if unit else ""
+        raise SettingError(
+            f"{owner}: {name} must be > 0{unit} (inf: none), a number or "
+            f"{nv} of them; got {name}={value!r}"
+        )
+    arr.flags.writeable = False
+    return arr

@@ -1,7 +1,7 @@
 """``load_robot``: a checked :class:`~finite_time_ctrl.Robot` from anywhere.
 
 A name (bundled, or a fixed-base arm of example-robot-data, see
-:mod:`~finite_time_ctrl.registry`), a URDF path, a ``pin.Model`` or a
+:mod:`~finite_time_ctrl.robot_names`), a URDF path, a ``pin.Model`` or a
 ``pin.RobotWrapper``. URDFs go through a strict XML parse, yourdfpy, the
 physics checks of :mod:`~finite_time_ctrl.validation`, then Pinocchio
 (``mimic=True``); the model is checked again (bodies, M(q)) and optionally
@@ -31,8 +31,8 @@ from .exceptions import (
     ShapeError,
     UnreadPhysicsWarning,
 )
-from .registry import find_robot
 from .robot import MIMIC_JOINT, Robot
+from .robot_names import find_robot
 from .validation import (
     MAX_ARMATURE,
     MAX_DAMPING,
@@ -104,7 +104,7 @@ def load_robot(
             ``"all"``: every joint is actuated. None: ``"urdf"``, or the
             registry's choice for a robot known by name whose file's
             transmissions are incomplete
-            (:data:`~finite_time_ctrl.registry.ACTUATED_ANYWAY`).
+            (:data:`~finite_time_ctrl.robot_names.ACTUATED_ANYWAY`).
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
@@ -271,7 +271,7 @@ def _check_size(model: pin.Model, max_nv: int) -> None:
 def _resolve(name_or_path):
     """Return ``(urdf, name, package_dirs, entry)`` of the argument.
 
-    ``entry`` is the registry's :class:`~finite_time_ctrl.registry.
+    ``entry`` is the :class:`~finite_time_ctrl.robot_names.
     RobotEntry` if it named a robot of the registry (whose package
     directories come with it), None for a file.
     """

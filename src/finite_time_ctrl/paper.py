@@ -10,10 +10,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .controllers import controller_class
+from .controllers import CTSM, FIDC, IDC, CFPDPlus
 from .loading import load_robot
+from .metrics_document import metrics_document
 from .progress import progress_bar
-from .report import metrics_document
 from .simulate import simulate
 from .trajectories import PaperTrajectory
 
@@ -39,6 +39,10 @@ GAINS = {
 }
 
 
+#: The four laws of Section 5, by the names of GAINS.
+_PAPER_LAWS = {c.cli_name: c for c in (FIDC, IDC, CTSM, CFPDPlus)}
+
+
 def paper_controllers(robot=None) -> dict:
     """Return the four controllers of Section 5 with the paper's gains.
 
@@ -53,7 +57,7 @@ def paper_controllers(robot=None) -> dict:
     robot = load_robot("paper_2dof") if robot is None else robot
     controllers = {}
     for name, gains in GAINS.items():
-        cls = controller_class(name)
+        cls = _PAPER_LAWS[name]
         controllers[cls.label] = cls(robot, **gains)
     return controllers
 
@@ -203,7 +207,7 @@ def run_paper(
             document = metrics_document(rollouts, controllers)
             staged.write_text("metrics.json", _dumps(document))
             if figures:
-                from .figures import paper_figures
+                from .paper_figures import paper_figures
 
                 bar.set_postfix_str("figures")
                 for path in paper_figures(

@@ -17,9 +17,9 @@ import numpy as np
 
 from .controllers import ImplicitCTSM, SampledFIDC
 from .metrics import settling_time, torque_rms_second_difference
+from .metrics_document import rounded
 from .outputs import atomic_write
 from .paper import DT, GAINS, Q0, T_FINAL
-from .report import rounded
 from .simulate import simulate
 from .trajectories import PaperTrajectory
 
@@ -36,8 +36,8 @@ def sampled_rollouts(robot, *, dt=DT, t_final=T_FINAL) -> dict:
         t_final: Duration [s].
     """
     laws = {
-        "SD-FIDC": SampledFIDC(robot, dt=dt, **GAINS["fidc"]),
-        "I-CTSM": ImplicitCTSM(robot, dt=dt, **GAINS["ctsm"]),
+        "SD-FIDC": SampledFIDC(robot, **GAINS["fidc"]),
+        "I-CTSM": ImplicitCTSM(robot, **GAINS["ctsm"]),
     }
     traj = PaperTrajectory()
     return {

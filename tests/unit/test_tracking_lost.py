@@ -80,7 +80,9 @@ def test_a_steady_error_within_the_floor_is_not_lost():
 class _Push(ftc.Controller):
     """A law that ignores the reference: a constant torque on joint 0."""
 
-    def torques(self, q, v, q_d, v_d, a_d, state=None):
+    def batch_torques(
+        self, q, v, q_d, v_d, a_d, state=None, *, t=0.0, dt=None, w=None
+    ):
         out = np.zeros_like(v)
         out[:, 0] = 2.0
         return out

@@ -145,7 +145,9 @@ def test_a_law_for_unactuated_joints_runs_with_them_unpushed(elbow_only):
     class ElbowOnly(ftc.Controller):
         handles_unactuated = True
 
-        def torques(self, q, v, q_d, v_d, a_d, state=None):
+        def batch_torques(
+            self, q, v, q_d, v_d, a_d, state=None, *, t=0.0, dt=None, w=None
+        ):
             return np.full_like(v, 2.0)
 
     with pytest.warns(ModelWarning):
@@ -167,7 +169,7 @@ def test_a_law_for_unactuated_joints_runs_with_them_unpushed(elbow_only):
             "Zero",
             (ElbowOnly,),
             {
-                "torques": lambda self, q, v, *a, **k: (
+                "batch_torques": lambda self, q, v, *a, **k: (
                     np.where([False, True], 2.0, 0.0) * np.ones_like(v)
                 )
             },

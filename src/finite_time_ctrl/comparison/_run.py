@@ -6,7 +6,7 @@ import numbers
 
 import numpy as np
 
-from ..controllers import controller_class, registered
+from .. import registry
 from ..exceptions import SettingError
 from ..robot import Robot
 from ..study import METRICS, Study, run_study
@@ -133,7 +133,7 @@ def compare(
 
 
 def _controller_names(controllers) -> list:
-    known = registered()
+    known = registry.of("law").classes()
     if controllers is None:
         return list(known)
     if isinstance(controllers, str):
@@ -208,7 +208,7 @@ def comparison_gains(robot, controllers=None, gains=None) -> dict:
         mid = robot.neutral()
     out = {}
     for name in names:
-        cls = controller_class(name)
+        cls = registry.of("law").get(name)
         gains = {
             **cls.default_gains_for(robot, mid),
             **overrides.get(name, {}),
@@ -260,6 +260,7 @@ def _study(
             initial_offset=float(initial_offset),
             saturate=bool(saturate),
             payload_frame=scenario.payload_frame,
+            stages=scenario.stages,
             name=f"compare-{scenario.name}",
         )
     except SettingError as err:
@@ -271,12 +272,12 @@ def _study(
 
 def _check_disturbance(scenario, robot, gains, dt):
     """Build the scenario's disturbance once: a bad setting fails here."""
-    from ..controllers import TorqueDisturbance
+    from ..disturbances import TorqueDisturbance
 
-    name, first = next(iter(gains.items()))
-    inner = controller_class(name)(robot, **first)
+    settings = dict(scenario.disturbance)
+    kind, amplitude = settings.pop("kind"), settings.pop("amplitude")
     try:
-        TorqueDisturbance(inner, dt=dt, seed=0, **scenario.disturbance)
+        TorqueDisturbance(robot, kind, amplitude, **settings).check_period(dt)
     except SettingError as err:
         raise SettingError(f"scenario {scenario.name!r}: {err}") from None
 

@@ -7,10 +7,10 @@ import numbers
 import re
 from dataclasses import dataclass, field
 
-from ..controllers.disturbance import KINDS
+from ..disturbances import KINDS
 from ..exceptions import SettingError
 from ..study import Condition, Factor
-from ..study.conditions import with_torque_disturbance
+from ..study.conditions import torque_disturbance
 
 #: Name of a scenario: it names rows and figure files.
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]{0,63}$")
@@ -41,13 +41,18 @@ class Scenario:
             distribution table such as ``{"uniform": (0.0, 1.0)}`` (drawn
             per Monte-Carlo seed).
         disturbance: ``None``, or the settings of a
-            :class:`~finite_time_ctrl.controllers.TorqueDisturbance`:
+            :class:`~finite_time_ctrl.disturbances.TorqueDisturbance`:
             ``kind``, ``amplitude`` [N m] and any of
             :data:`DISTURBANCE_SETTINGS` (e.g. ``joints``).
         description: One line saying what the scenario models.
         payload_frame: The frame ``plant.payload_mass`` sits at; ``None``
             (the default): the arm's tip,
-            :func:`~finite_time_ctrl.tip.tip_frame`.
+            :func:`~finite_time_ctrl.tip_frame.tip_frame`.
+        stages: Stages of the loop by kind, as
+            :mod:`~finite_time_ctrl.stage_specs` reads them (built in or
+            from another package), e.g. ``{"sensor": [{"name": "encoders",
+            "counts": 4096}]}``: the sensors, estimator and actuators every
+            controller meets in this scenario.
 
     Raises:
         SettingError: If the name, a factor or the disturbance is
@@ -59,6 +64,7 @@ class Scenario:
     disturbance: dict | None = None
     description: str = ""
     payload_frame: str | None = None
+    stages: dict = field(default_factory=dict)
 
     def __post_init__(self):
         """Check the name, the factors and the disturbance's keys."""
@@ -145,8 +151,8 @@ class Scenario:
         options = {
             k: v for k, v in self.disturbance.items() if k != "amplitude"
         }
-        wrap = functools.partial(with_torque_disturbance, **options)
-        return {DISTURBANCE: Condition(controller=wrap, context=True)}
+        build = functools.partial(torque_disturbance, **options)
+        return {DISTURBANCE: Condition("disturbance", build)}
 
     def describe(self) -> dict:
         """Return the scenario as JSON-ready data."""
@@ -157,4 +163,6 @@ class Scenario:
             out["description"] = self.description
         if self.payload_frame is not None:
             out["payload_frame"] = self.payload_frame
+        if self.stages:
+            out["stages"] = dict(self.stages)
         return out

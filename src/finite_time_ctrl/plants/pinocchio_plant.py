@@ -17,10 +17,8 @@ from ._exponential import exponential_rk4_step
 MAX_SUBSTEPS = 10_000
 
 #: Longest step the automatic substeps of the implicit mode take [s]: an
-#: accuracy bound, not a stability one (the exponential step has none).
-#: Measured on xarm7, z1 and talos_arm with FIDC at 1 ms (see
-#: docs/real_robots.md): one 1 ms step per period leaves the final error
-#: within 1e-10 rad of a converged explicit rollout.
+#: accuracy bound, not a stability one (the exponential step has none);
+#: docs/real_robots.md compares it with converged explicit rollouts.
 EXPONENTIAL_STEP = 1e-3
 
 #: Largest ``h * rate`` at which the ``"auto"`` mode takes explicit RK4
@@ -87,6 +85,9 @@ class PinocchioPlant:
             integrator other than RK4).
     """
 
+    #: Name of ``ftc track --plant``.
+    cli_name = "pinocchio"
+
     def __init__(
         self,
         robot: Robot,
@@ -102,7 +103,7 @@ class PinocchioPlant:
                 f"{type(robot).__name__} (use finite_time_ctrl.load_robot)"
             )
         if substeps is not None:
-            substeps = _check_substeps(substeps)
+            substeps = check_substeps(substeps)
         self.robot = robot
         self.integrator = integrators.get(integrator)
         self.dissipation = _check_dissipation(dissipation, self.integrator)
@@ -183,7 +184,7 @@ class PinocchioPlant:
         n = self.substeps(dt)
         h = dt / n
         accel, move, method = (
-            self.robot._forward_dynamics,
+            self._accel,
             self._move,
             self._method(dt),
         )
@@ -196,6 +197,10 @@ class PinocchioPlant:
         if self.robot.fully_actuated:
             return tau
         return np.where(self.robot.actuated, tau, 0.0)
+
+    def _accel(self, q, v, tau):
+        """Accelerations of a batch; NaN rows where M(q) is singular."""
+        return self.robot.forward_dynamics(q, v, tau, on_singular="nan")
 
     def _method(self, dt):
         """Return ``step(accel, move, q, v, tau, h)`` for the period dt."""
@@ -219,7 +224,7 @@ class PinocchioPlant:
         tau = self._applied(tau)
 
         def accel(Q, V, T):
-            A = robot._forward_dynamics(Q, V, T)
+            A = robot.forward_dynamics(Q, V, T, on_singular="nan")
             finite = np.isfinite(Q).all() and np.isfinite(V).all()
             if finite and np.isfinite(T).all() and np.isnan(A).any():
                 found.append(True)
@@ -245,6 +250,23 @@ class PinocchioPlant:
                 )
         return None
 
+    def describe(self, dt: float) -> dict:
+        """Return what the plant is at period ``dt`` (a rollout's provenance).
+
+        Args:
+            dt: The control period [s].
+        """
+        return {
+            "class": "finite_time_ctrl.plants.PinocchioPlant",
+            "robot": self.robot.name,
+            "integrator": self.integrator.name,
+            "substeps": self.substeps(dt),
+            "dissipation": {
+                "mode": self.dissipation,
+                "exponential": self.steps_exponentially(dt),
+            },
+        }
+
     def __repr__(self) -> str:
         """Show the robot, substeps, integrator and dissipation mode."""
         return (
@@ -254,7 +276,12 @@ class PinocchioPlant:
         )
 
 
-def _check_substeps(substeps) -> int:
+def check_substeps(substeps) -> int:
+    """Return a count of integrator steps per period, checked.
+
+    Raises:
+        SettingError: If it is not an integer in [1, MAX_SUBSTEPS].
+    """
     if isinstance(substeps, bool) or not isinstance(
         substeps, numbers.Integral
     ):

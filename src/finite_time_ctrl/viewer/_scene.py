@@ -23,7 +23,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ..exceptions import ModelError, SettingError, ShapeError, ViewerWarning
 from ..robot import Robot
-from ..tip import tip_frame
+from ..tip_frame import tip_frame
 from ..validation import (
     check_geometry_paths,
     check_mesh_paths,
@@ -294,7 +294,7 @@ def add_actor(
         ghost: Also draw a translucent copy for the desired motion.
         offset: Base position in the scene, shape (3,), [m].
         ee_frame: Frame to trace; the arm's tip
-            (:func:`~finite_time_ctrl.tip.tip_frame`) if ``None``.
+            (:func:`~finite_time_ctrl.tip_frame.tip_frame`) if ``None``.
 
     Raises:
         ModelError: If the robot has no drawable geometry or ``ee_frame``

@@ -43,7 +43,7 @@ def robot_for_rollout(
         RobotNotFoundError: If the robot cannot be found; pass ``robot``.
     """
     from ..loading import load_robot
-    from ..registry import find_robot
+    from ..robot_names import find_robot
 
     if isinstance(robot, Robot):
         return robot
@@ -65,7 +65,11 @@ def robot_for_rollout(
     if robot is not None:
         return load_robot(robot, **options)
     urdf = recorded.get("urdf") or settings.get("plant_urdf")
-    name = recorded.get("name") or settings.get("plant")
+    name = (
+        recorded.get("name")
+        or settings.get("robot")
+        or settings.get("plant")  # a rollout saved before 0.2
+    )
     entry = None
     if isinstance(name, str) and name:
         try:
@@ -77,7 +81,7 @@ def robot_for_rollout(
     if urdf and Path(urdf).is_file():
         return load_robot(urdf, **options)
     raise RobotNotFoundError(
-        f"cannot tell which robot this rollout was simulated on (plant="
+        f"cannot tell which robot this rollout was simulated on (robot="
         f"{name!r}, plant_urdf={urdf!r}); pass it: --robot NAME_OR_URDF, "
         "or robot= in Python"
     )

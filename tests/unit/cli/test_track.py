@@ -9,7 +9,7 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
-from finite_time_ctrl.report import rounded
+from finite_time_ctrl.metrics_document import rounded
 
 
 def test_track_panda_converges_and_writes_its_outputs(tmp_path, capsys):
@@ -108,13 +108,22 @@ def test_track_continuous_and_file_trajectories(tmp_path):
     "argv, message",
     [
         (["track", "pandaa"], "did you mean panda"),
-        (["track", "ur5", "--kp", "1,2"], "Kp has shape (2,)"),
-        (["track", "ur5", "--a1", "1.5"], "open interval (0, 1)"),
+        (["track", "ur5", "--gain", "Kp=1,2"], "Kp has shape (2,)"),
+        (["track", "ur5", "--gain", "a1=1.5"], "open interval (0, 1)"),
         (
-            ["track", "ur5", "--controller", "idc", "--a1", "0.5"],
+            ["track", "ur5", "--controller", "idc", "--gain", "a1=0.5"],
             "a1 not a gain of idc",
         ),
-        (["track", "ur5", "--kd", "abc"], "--kd must be a number"),
+        (["track", "ur5", "--gain", "Kd=abc"], "--gain Kd must be a number"),
+        (["track", "ur5", "--gain", "Kd"], "--gain takes NAME=X"),
+        (["track", "ur5", "--controller", "fidcc"], "did you mean fidc"),
+        (["track", "ur5", "--sensor", "encoder"], "did you mean encoders"),
+        (
+            ["track", "ur5", "--sensor", "noise:sigma=1"],
+            "no parameter 'sigma'; its parameters are q_noise, v_noise, seed",
+        ),
+        (["track", "ur5", "--sensor", "noise:q_noise=-1"], "q_noise must be"),
+        (["track", "ur5", "--plant", "gazebo"], "no plant is named 'gazebo'"),
         (["track", "ur5", "--center", "0,0"], "--center has 2 values"),
         (["track", "ur5", "--trajectory", "file"], "needs --file"),
         (["track", "ur5", "--gains", "missing.toml"], "gains file not found"),
