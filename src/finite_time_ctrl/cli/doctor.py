@@ -44,13 +44,8 @@ def report() -> dict:
         pin_version = metadata.version("pin")
     except metadata.PackageNotFoundError:
         pin_version = None
-    try:
-        from ..engine import _build_info as info
-
-        built_against = info.PINOCCHIO_VERSION if info.BUILT else None
-        built = bool(info.BUILT)
-    except ImportError:
-        built, built_against = False, None
+    built_info = engine.build_info()
+    built, built_against = built_info["built"], built_info["pin"]
     optional = {}
     for package in OPTIONAL:
         found = importlib.util.find_spec(package) is not None

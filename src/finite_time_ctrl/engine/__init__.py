@@ -86,6 +86,21 @@ def core():
     return _state["core"]
 
 
+def build_info() -> dict:
+    """Return how the installed engine was built.
+
+    Returns:
+        ``{"built": bool, "pin": the version it was compiled against or
+        None}``; not built when finite_time_ctrl runs from a source tree.
+    """
+    try:
+        info = importlib.import_module(f"{__name__}._build_info")
+    except ImportError:
+        return {"built": False, "pin": None}
+    built = bool(info.BUILT)
+    return {"built": built, "pin": info.PINOCCHIO_VERSION if built else None}
+
+
 def available() -> bool:
     """Return whether the compiled engine is built and loads here."""
     if "core" not in _state:
@@ -186,6 +201,7 @@ __all__ = [
     "ENV",
     "MODES",
     "available",
+    "build_info",
     "core",
     "dynamics",
     "law_gains",
