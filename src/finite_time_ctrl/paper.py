@@ -187,13 +187,15 @@ def run_paper(
         "dpi": dpi,
     }
     rollouts = {}
-    bar = progress_bar(
-        len(controllers) + bool(figures),
-        desc="ftc paper",
-        unit="step",
-        show=progress,
-    )
     with OutputDir(out, "ftc paper", settings) as staged:
+        # Made once the output is taken: a busy or unwritable --out must
+        # not leave a progress thread printing.
+        bar = progress_bar(
+            len(controllers) + bool(figures),
+            desc="ftc paper",
+            unit="step",
+            show=progress,
+        )
         try:
             for name, ctrl in controllers.items():
                 bar.set_postfix_str(name)

@@ -99,3 +99,15 @@ def test_a_library_call_off_a_terminal_stays_silent(capsys):
     bar.update(3)
     bar.close()
     assert capsys.readouterr().err == ""
+
+
+def test_a_refused_output_leaves_no_progress_thread(tmp_path):
+    """A progress thread made before the output was refused printed on."""
+    import threading
+
+    from finite_time_ctrl.cli import main
+
+    taken = tmp_path / "a_file"
+    taken.write_text("x")
+    assert main(["paper", "--no-figures", "--out", str(taken)]) == 2
+    assert [t for t in threading.enumerate() if t.name == "progress"] == []
