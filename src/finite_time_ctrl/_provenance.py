@@ -53,6 +53,8 @@ def batch_settings(members, *, plan, reason, saturate, record_every, robot):
         if robot.urdf_path is None
         else str(robot.urdf_path),
         "plant_package_dirs": list(robot.package_dirs),
+        # How to build the plant's robot again (ftc view reads it).
+        "plant_load": robot.source,
         "joint_names": robot.joint_names,
     }
 

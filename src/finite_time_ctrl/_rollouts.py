@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .rollout import DIVERGENCE_REMEDY, Rollout
+from .tracking import lost_tracking, may_be_lost
 
 
 def member_rollout(result, i, robot, dt, settings, single) -> Rollout:
@@ -50,4 +51,14 @@ def member_rollout(result, i, robot, dt, settings, single) -> Rollout:
             f"{member}the controller's torque at t={rollout.t[j]:.6g} s is "
             f"not finite ({rollout.tau[j].tolist()}); {DIVERGENCE_REMEDY}"
         )
+    elif may_be_lost(rollout.e):
+        # Finite but far from the reference (finite_time_ctrl.tracking).
+        lost = lost_tracking(
+            rollout.t,
+            rollout.e,
+            robot.difference(q_d[0], q_d).reshape(k, robot.nv),
+            robot.velocity_names,
+        )
+        if lost is not None:
+            rollout.lose(f"{member}{lost.message}")
     return rollout

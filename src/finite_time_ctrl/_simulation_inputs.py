@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._checks import positive_number
+from ._checks import period_count, positive_number, real_array
 from .exceptions import SettingError, ShapeError
 from .pipeline import Pipeline, as_disturbance, as_pipeline
 from .plants import PinocchioPlant, Plant
@@ -106,7 +106,7 @@ def members(
             check_sizes("the disturbance's robot", d.robot, plant)
     dt = positive_number(dt, "dt", "[s]")
     t_final = positive_number(t_final, "t_final", "[s]")
-    n_steps = round(t_final / dt)
+    n_steps = period_count(t_final, dt)
     if n_steps < 1 or abs(n_steps * dt - t_final) > 1e-9 * t_final:
         raise SettingError(
             f"t_final must be a positive integer multiple of dt; got "
@@ -141,7 +141,7 @@ def _pipelines(controller, n, stages) -> list:
 
 def initial_states(x, size, name, size_name, single):
     """Return initial states as a float (N, size) array, checked."""
-    x = np.asarray(x, dtype=float)
+    x = real_array(x, name)
     if x.ndim != 2 or x.shape[1] != size:
         shown = x[0].shape if single and x.ndim == 2 else x.shape
         want = f"({size},)" if single else f"(N, {size})"

@@ -81,8 +81,32 @@ class ClusterError(FiniteTimeCtrlError, ConnectionError):
     """A Dask cluster cannot be reached, or does not match this client."""
 
 
+class MissingPackageError(FiniteTimeCtrlError, ImportError):
+    """An optional package a feature needs is not installed.
+
+    The message names the feature and the command that installs it.
+    """
+
+
 class ModelWarning(UserWarning):
     """A robot description failed a check that ``strict=False`` waived."""
+
+
+class UnreadPhysicsWarning(ModelWarning):
+    """A URDF says something about its physics that no parser reads.
+
+    An ``<origin quat=...>``, an attribute or element of a joint or an
+    ``<inertial>`` outside the URDF specification: the dynamics leave it
+    out, and the warning names it.
+    """
+
+
+class TrajectoryWarning(UserWarning):
+    """A run leaves the interval a recorded reference's samples cover."""
+
+
+class ViewerWarning(UserWarning):
+    """The viewer draws less than it was given (a mesh, failed samples)."""
 
 
 class LimitWarning(UserWarning):
@@ -95,3 +119,15 @@ class EngineUnavailableWarning(RuntimeWarning):
 
 class CompiledDynamicsWarning(RuntimeWarning):
     """``dynamics="codegen"`` cannot be had: generic Pinocchio runs."""
+
+
+#: The warnings of this library: ``ftc`` prints each as one line,
+#: ``ftc COMMAND: warning: ...``, without Python's file and source line.
+WARNINGS = (
+    ModelWarning,
+    LimitWarning,
+    TrajectoryWarning,
+    ViewerWarning,
+    EngineUnavailableWarning,
+    CompiledDynamicsWarning,
+)

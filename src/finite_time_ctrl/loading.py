@@ -15,22 +15,34 @@ import difflib
 import functools
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from ._actuation import unactuated_joints
+from ._checks import integer_at_least_one, real_array, shown
 from ._packages import search_dirs
-from .exceptions import ModelError, RobotNotFoundError, ShapeError
+from .exceptions import (
+    ModelError,
+    RobotNotFoundError,
+    SettingError,
+    ShapeError,
+    UnreadPhysicsWarning,
+)
 from .robot import MIMIC_JOINT, Robot
 from .robot_names import find_robot
 from .validation import (
+    MAX_ARMATURE,
+    MAX_DAMPING,
     check_inertias_match,
     check_mesh_paths,
     check_model,
     check_urdf,
     parse_urdf_xml,
     refuse_floating_base,
+    unread_physics,
 )
 
 #: Most velocity coordinates ``load_robot`` accepts (raise it with
@@ -50,6 +62,7 @@ def load_robot(
     armature=None,
     strict: bool = True,
     max_nv: int = MAX_NV,
+    actuation: str | None = None,
 ) -> Robot:
     """Load and check a fixed-base robot.
 
@@ -84,6 +97,14 @@ def load_robot(
             strict: their inertia never enters the dynamics.
         max_nv: Most velocity coordinates accepted, after locking joints;
             default :data:`MAX_NV`.
+        actuation: ``"urdf"``: a URDF with ``<transmission>`` elements
+            actuates the joints they name and no other (the plant applies
+            no torque to the others, the model-based laws refuse the
+            robot until they are locked; a ModelWarning names them);
+            ``"all"``: every joint is actuated. None: ``"urdf"``, or the
+            registry's choice for a robot known by name whose file's
+            transmissions are incomplete
+            (:data:`~finite_time_ctrl.robot_names.ACTUATED_ANYWAY`).
 
     Returns:
         The robot, with mimic joints resolved (``mimic=True``).
@@ -99,20 +120,25 @@ def load_robot(
             at all (a kinematics-only file: the message says where
             inertial parameters come from).
         SettingError: If a ``package_dirs`` mapping names an invalid
-            package or a folder that does not exist.
+            package or a folder that does not exist, or ``actuation`` is
+            not ``"urdf"``, ``"all"`` or None.
         ShapeError: If ``q_locked``, ``viscous_friction`` or ``armature``
             has the wrong shape.
     """
+    _check_arguments(name_or_path, max_nv)
+    entry = root = None
     if isinstance(name_or_path, pin.RobotWrapper):
         model, name, urdf, dirs = name_or_path.model, None, None, ()
     elif isinstance(name_or_path, pin.Model):
         model, name, urdf, dirs = name_or_path, None, None, ()
     else:
-        urdf, name, dirs = resolve_robot(name_or_path)
+        urdf, name, dirs, entry = resolve_robot(name_or_path)
         model = None
+    if actuation is None:
+        actuation = "urdf" if entry is None else entry.actuation
     dirs = tuple(str(d) for d in (*dirs, *search_dirs(package_dirs)))
     if model is None:
-        model = _parse_urdf(urdf, dirs, strict)
+        model, root = _parse_urdf(urdf, dirs, strict)
     else:
         model = pin.Model(model)
     refuse_floating_base(model)
@@ -121,20 +147,39 @@ def load_robot(
     elif q_locked is not None:
         raise ModelError("q_locked was given but locked_joints is empty")
     _check_size(model, max_nv)
+    unactuated = ()
+    if root is not None:
+        unactuated = unactuated_joints(urdf, root, model, actuation)
     if armature is not None:
         model.armature = np.array(model.armature, dtype=float) + (
-            _per_velocity(armature, model.nv, "armature", "kg m^2")
+            _per_velocity(
+                armature, model.nv, "armature", "kg m^2", MAX_ARMATURE
+            )
         )
-    check_model(model, strict=strict)
+    check_model(model, strict=strict, source=urdf)
     damping = np.array(model.damping, dtype=float)
     if viscous_friction is not None:
         damping = damping + _per_velocity(
-            viscous_friction, model.nv, "viscous_friction", "N m s/rad"
+            viscous_friction,
+            model.nv,
+            "viscous_friction",
+            "N m s/rad",
+            MAX_DAMPING,
         )
     # How to build this robot again: a Robot with mimic joints pickles
     # through it (Pinocchio cannot, see Robot.__getstate__).
-    recipe = None
+    recipe = source = None
     if urdf is not None:
+        source = {
+            "name": None if entry is None else name,
+            "urdf": str(Path(urdf).resolve()),
+            "locked_joints": [str(j) for j in _names(locked_joints)],
+            "q_locked": None if q_locked is None else _json(q_locked),
+            "viscous_friction": _json(viscous_friction),
+            "armature": _json(armature),
+            "strict": bool(strict),
+            "actuation": actuation,
+        }
         recipe = functools.partial(
             load_robot,
             str(Path(urdf).resolve()),
@@ -145,6 +190,7 @@ def load_robot(
             armature=armature,
             strict=strict,
             max_nv=max_nv,
+            actuation=actuation,
         )
     return Robot(
         model,
@@ -153,12 +199,29 @@ def load_robot(
         package_dirs=dirs,
         damping=damping,
         recipe=recipe,
+        source=source,
+        unactuated=unactuated,
     )
 
 
-def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
-    """Return a scalar or (nv,) option as (nv,), finite and >= 0."""
-    f = np.asarray(value, dtype=float)
+def _json(value):
+    """Return a number or array option as JSON-ready data (None stays)."""
+    if value is None:
+        return None
+    array = np.asarray(value, dtype=float)
+    return array.tolist()
+
+
+def _names(joints) -> list:
+    """Return ``locked_joints`` as a list (one name may be given bare)."""
+    return [joints] if isinstance(joints, str) else list(joints)
+
+
+def _per_velocity(
+    value, nv: int, name: str, unit: str, most: float
+) -> np.ndarray:
+    """Return a scalar or (nv,) option as (nv,), in [0, ``most``]."""
+    f = real_array(value, name, ModelError)
     if f.ndim == 0:
         f = np.full(nv, float(f))
     if f.shape != (nv,):
@@ -166,13 +229,31 @@ def _per_velocity(value, nv: int, name: str, unit: str) -> np.ndarray:
             f"{name} has shape {f.shape} but the robot has nv={nv}; "
             f"expected a scalar or shape ({nv},)"
         )
-    if not np.all(np.isfinite(f) & (f >= 0)):
-        i = int(np.argmax(~(np.isfinite(f) & (f >= 0))))
+    good = np.isfinite(f) & (f >= 0) & (f <= most)
+    if not np.all(good):
+        i = int(np.argmax(~good))
         raise ModelError(
-            f"{name} must be finite and >= 0 [{unit}]; got "
+            f"{name} must lie in [0, {most:g}] [{unit}]; got "
             f"{name}[{i}]={float(f[i])!r}"
         )
     return f
+
+
+def _check_arguments(name_or_path, max_nv) -> None:
+    """Refuse a robot argument or ``max_nv`` of the wrong kind.
+
+    Raises:
+        SettingError: Naming the argument, what it takes and what it got.
+    """
+    if not isinstance(
+        name_or_path, (str, os.PathLike, pin.Model, pin.RobotWrapper)
+    ):
+        raise SettingError(
+            f"load_robot takes a robot name, the path of a URDF file, a "
+            f"pin.Model or a pin.RobotWrapper; got "
+            f"{type(name_or_path).__name__} {shown(name_or_path)}"
+        )
+    integer_at_least_one(max_nv, "max_nv", "load_robot")
 
 
 def _check_size(model: pin.Model, max_nv: int) -> None:
@@ -188,11 +269,11 @@ def _check_size(model: pin.Model, max_nv: int) -> None:
 
 
 def resolve_robot(name_or_path):
-    """Return ``(urdf, name, package_dirs)`` of a robot name or URDF path.
+    """Return ``(urdf, name, package_dirs, entry)`` of a name or a path.
 
-    Raises:
-        RobotNotFoundError: If the file does not exist or the name is not
-            known (with the close matches).
+    ``entry`` is the :class:`~finite_time_ctrl.robot_names.
+    RobotEntry` if it named a robot of the registry (whose package
+    directories come with it), None for a file.
     """
     key = os.fspath(name_or_path)
     path = Path(key).expanduser()
@@ -202,11 +283,13 @@ def resolve_robot(name_or_path):
         or os.sep in key
     )
     if is_pathlike or path.is_file():
-        if not path.is_file():
+        if not path.exists():
             raise RobotNotFoundError(f"URDF file not found: {path}")
-        return path, path.stem, ()
+        # Anything else that exists (a directory, a device, a FIFO) is
+        # refused by name when it is opened (parse_urdf_xml).
+        return path, path.stem, (), None
     entry = find_robot(key)
-    return entry.urdf, entry.name, entry.package_dirs
+    return entry.urdf, entry.name, entry.package_dirs, entry
 
 
 def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
@@ -214,6 +297,15 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
 
     root = parse_urdf_xml(path)
     _refuse_kinematics_only(path, root)
+    unread = unread_physics(root)
+    if unread:
+        more = f" and {len(unread) - 4} more" if len(unread) > 4 else ""
+        warnings.warn(
+            f"{path}: no parser reads these, so the dynamics leave them "
+            f"out: {'; '.join(unread[:4])}{more}",
+            UnreadPhysicsWarning,
+            stacklevel=3,
+        )
     check_mesh_paths(path, package_dirs, root)
     try:
         with _captured_stderr():
@@ -240,7 +332,7 @@ def _parse_urdf(path: Path, package_dirs, strict) -> pin.Model:
         detail = _first_error(log) or str(failure)
         raise ModelError(f"{path}: Pinocchio cannot parse it: {detail}")
     check_inertias_match(path, root, model)
-    return model
+    return model, root
 
 
 def _refuse_kinematics_only(path: Path, root) -> None:
@@ -344,7 +436,7 @@ def _lock(model: pin.Model, names, q_locked) -> pin.Model:
             )
     if q_locked is None:
         q_locked = pin.neutral(model)
-    q_locked = np.asarray(q_locked, dtype=float)
+    q_locked = real_array(q_locked, "q_locked", ShapeError)
     if q_locked.shape != (model.nq,):
         raise ShapeError(
             f"q_locked has shape {q_locked.shape} but the full model has "

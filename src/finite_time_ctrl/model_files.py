@@ -50,24 +50,19 @@ def model_files(urdf, package_dirs=(), *, max_bytes: int = MAX_BYTES):
     from ._packages import search_dirs
     from .exceptions import RobotNotFoundError
     from .validation import check_mesh_paths, parse_urdf_xml
-    from .validation.meshes import mesh_search_dirs, resolve_mesh
 
     urdf = Path(urdf)
     if not urdf.is_file():
         raise RobotNotFoundError(f"URDF file not found: {urdf}")
     dirs = search_dirs(package_dirs)
     root = parse_urdf_xml(urdf)
-    check_mesh_paths(urdf, dirs, root)
-    search = mesh_search_dirs(dirs)
-    allowed = [urdf.resolve().parent, *(Path(d) for d in dirs)]
     files = [urdf]
-    for link in root.iter("link"):
-        for mesh in link.iter("mesh"):
-            name = mesh.get("filename")
-            found = resolve_mesh(name, search, allowed) if name else None
-            if found is not None and found[0].is_file():
-                if found[0] not in files:
-                    files.append(found[0])
+    # The meshes as loading reads them: one rule (check_mesh_paths refuses
+    # a mesh outside its tree and returns them all, resolved).
+    for mesh in check_mesh_paths(urdf, dirs, root):
+        if mesh.file is not None and mesh.file.is_file():
+            if mesh.file not in files:
+                files.append(mesh.file)
     sizes = {f: os.stat(f).st_size for f in files}
     total = sum(sizes.values())
     if total > max_bytes:

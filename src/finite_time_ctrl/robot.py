@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ._checks import real_array
 from ._threads import batch_threads
 from .exceptions import ModelError, ShapeError
 from .validation import refuse_floating_base
@@ -64,6 +65,13 @@ class Robot:
         data: Pinocchio workspace of ``model``.
         name: A human-readable name.
         urdf_path: The URDF the model came from, or ``None``.
+        source: How :func:`~finite_time_ctrl.load_robot` built it, enough
+            to build it again (a rollout records it, and ``ftc view``
+            reads it): ``{"name", "urdf", "locked_joints", "q_locked",
+            "viscous_friction", "armature", "strict"}``, with ``name`` the
+            registry name it was loaded by (or None) and ``urdf`` the
+            file's absolute path; None for a robot built from a
+            ``pin.Model``.
         package_dirs: Directories searched for ``package://`` meshes.
         has_mimic: Whether the model has mimic joints (``aba`` refuses
             them; the forward dynamics then solves CRBA instead).
@@ -81,6 +89,8 @@ class Robot:
         damping=None,
         coulomb_friction=None,
         recipe=None,
+        source=None,
+        unactuated=(),
     ):
         """Wrap ``model``.
 
@@ -101,6 +111,11 @@ class Robot:
                 with). A robot with mimic joints pickles through it:
                 Pinocchio 4.1 serialises such a model into one whose RNEA
                 crashes the interpreter.
+            source: How :func:`~finite_time_ctrl.load_robot` built it, as
+                JSON-ready data (see :attr:`source`); None otherwise.
+            unactuated: Names of moving joints without an actuator (a
+                URDF's ``<transmission>`` elements leave them out); the
+                plants apply no torque to them (:attr:`actuated`).
 
         Raises:
             ShapeError: If ``damping`` does not have shape (nv,).
@@ -114,6 +129,9 @@ class Robot:
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.package_dirs = tuple(str(p) for p in package_dirs)
         self.recipe = recipe
+        self.source = source
+        self.unactuated = tuple(str(n) for n in unactuated)
+        self._actuated = _actuated_mask(model, self.unactuated)
         self.has_mimic = any(
             j.shortname() == MIMIC_JOINT for j in model.joints
         )
@@ -196,6 +214,19 @@ class Robot:
         the dynamics) is rebuilt when it no longer matches.
         """
         return self._revision
+
+    @property
+    def actuated(self) -> np.ndarray:
+        """Whether each velocity has an actuator, shape (nv,), bool.
+
+        False on the joints of :attr:`unactuated` (read-only).
+        """
+        return self._actuated
+
+    @property
+    def fully_actuated(self) -> bool:
+        """Whether every velocity has an actuator."""
+        return not self.unactuated
 
     @property
     def has_dissipation(self) -> bool:
@@ -611,7 +642,7 @@ class Robot:
 
     @staticmethod
     def _vector(x, n, name, size_name="nv") -> np.ndarray:
-        x = np.asarray(x, dtype=float)
+        x = real_array(x, name)
         if x.shape != (n,):
             raise ShapeError(
                 f"{name} has shape {x.shape} but the robot has "
@@ -622,7 +653,7 @@ class Robot:
     @staticmethod
     def _rows(x, n, name, size_name, n_rows=None) -> np.ndarray:
         """Return ``x`` as float rows (N, n): one state or a batch."""
-        x = np.asarray(x, dtype=float)
+        x = real_array(x, name)
         rows = x[None] if x.ndim == 1 else x
         want = "N" if n_rows is None else str(n_rows)
         if (
@@ -639,6 +670,24 @@ class Robot:
     def __repr__(self) -> str:
         """Show the name and sizes."""
         return f"Robot(name={self.name!r}, nq={self.nq}, nv={self.nv})"
+
+
+def _actuated_mask(model, unactuated) -> np.ndarray:
+    """Return (nv,) bool: False on the velocities of the joints named.
+
+    Raises:
+        ModelError: If a name is not a joint of the model.
+    """
+    mask = np.ones(model.nv, dtype=bool)
+    for name in unactuated:
+        if not model.existJointName(name):
+            raise ModelError(
+                f"unactuated names {name!r}, which is not a joint of the model"
+            )
+        joint = model.joints[model.getJointId(name)]
+        mask[joint.idx_v : joint.idx_v + joint.nv] = False
+    mask.flags.writeable = False
+    return mask
 
 
 def _solve_spd(M, b):

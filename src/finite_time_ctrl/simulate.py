@@ -14,6 +14,7 @@ import os
 
 import numpy as np
 
+from ._checks import real_array
 from ._compiled_loop import choose as choose_engine
 from ._groups import item_groups, pipeline_groups
 from ._loop import run_loop
@@ -142,7 +143,7 @@ def simulate(
         TrajectoryError: If ``check_limits="error"`` and the reference
             leaves the limits.
     """
-    q0 = np.asarray(q0, dtype=float)
+    q0 = real_array(q0, "q0")
     if q0.ndim != 1:
         raise ShapeError(
             f"q0 has shape {q0.shape}; simulate takes one initial state "
@@ -153,7 +154,7 @@ def simulate(
         controller,
         trajectory,
         q0[None],
-        None if v0 is None else np.asarray(v0, dtype=float)[None],
+        None if v0 is None else real_array(v0, "v0")[None],
         stages={
             "sensor": sensor,
             "estimator": estimator,

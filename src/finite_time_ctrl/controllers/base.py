@@ -10,7 +10,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..engine import single_state
-from ..exceptions import SettingError
+from ..exceptions import ModelError, SettingError
 from ..robot import Robot
 from ..stage import Stage
 
@@ -72,6 +72,11 @@ class Controller(Stage):
         (:mod:`finite_time_ctrl.engine`); the class itself must declare it,
         so a subclass that may change the law runs on NumPy. The engine
         reads the gains by the names its own table lists.
+    11. A model-based law computes a torque on every joint, so the base
+        refuses a robot with joints that have no actuator
+        (:attr:`Robot.unactuated`, from a URDF's ``<transmission>``
+        elements): the plant would not apply that torque. A law written
+        for such a robot sets :attr:`handles_unactuated`.
     """
 
     stage_kind = "law"
@@ -92,6 +97,9 @@ class Controller(Stage):
     default_gains: ClassVar[dict[str, Any]] = {}
     #: One line of help on those defaults, shown by ``ftc track --help``.
     gain_help: ClassVar[str] = ""
+    #: Whether the law is meant for a robot with joints that have no
+    #: actuator (rule 11); False: such a robot is refused.
+    handles_unactuated: ClassVar[bool] = False
     #: The name of the law's C++ twin in the engine, or None.
     engine_name: ClassVar[str | None] = None
 
@@ -109,8 +117,25 @@ class Controller(Stage):
 
         Args:
             robot: The law's model of the robot.
+
+        Raises:
+            TypeError: If ``robot`` is not a :class:`Robot`.
+            ModelError: If it has joints without an actuator and the law
+                does not declare :attr:`handles_unactuated` (rule 11).
         """
         super().__init__(robot)
+        if robot.unactuated and not self.handles_unactuated:
+            names = ", ".join(repr(n) for n in robot.unactuated)
+            locks = " ".join(f"--lock {n}" for n in robot.unactuated)
+            raise ModelError(
+                f"{type(self).__name__} computes a torque on every joint, "
+                f"but joints {names} of {robot.name!r} have no actuator "
+                f"(the URDF's <transmission> elements leave them out), so "
+                f"the plant would not apply it: lock them (locked_joints="
+                f"{list(robot.unactuated)!r}; ftc: {locks}), or, if the "
+                f"file's transmissions are incomplete, load the robot with "
+                f"actuation='all' (ftc: --actuation all)"
+            )
 
     # ------------------------------------------------------------------
     @abc.abstractmethod

@@ -175,7 +175,12 @@ class PinocchioPlant:
         return n
 
     def step(self, q, v, tau, dt):
-        """Return (q, v) one period ``dt`` later, shapes (N, nq), (N, nv)."""
+        """Return (q, v) one period ``dt`` later, shapes (N, nq), (N, nv).
+
+        A joint without an actuator (:attr:`Robot.actuated`) gets no
+        torque.
+        """
+        tau = self._applied(tau)
         n = self.substeps(dt)
         h = dt / n
         accel, move, method = (
@@ -186,6 +191,12 @@ class PinocchioPlant:
         for _ in range(n):
             q, v = method(accel, move, q, v, tau, h)
         return q, v
+
+    def _applied(self, tau):
+        """Return the torque the actuators apply: none on unactuated joints."""
+        if self.robot.fully_actuated:
+            return tau
+        return np.where(self.robot.actuated, tau, 0.0)
 
     def _accel(self, q, v, tau):
         """Accelerations of a batch; NaN rows where M(q) is singular."""
@@ -210,6 +221,7 @@ class PinocchioPlant:
         """
         found = []
         robot = self.robot
+        tau = self._applied(tau)
 
         def accel(Q, V, T):
             A = robot.forward_dynamics(Q, V, T, on_singular="nan")

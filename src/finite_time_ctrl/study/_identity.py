@@ -180,7 +180,7 @@ def resolve_urdf(target: str, package_dirs=None) -> tuple[Path, tuple]:
     from .._packages import search_dirs
     from ..loading import resolve_robot
 
-    urdf, _, dirs = resolve_robot(target)
+    urdf, _, dirs, _ = resolve_robot(target)
     return Path(urdf), tuple(
         str(d) for d in (*dirs, *search_dirs(package_dirs or ()))
     )

@@ -17,12 +17,15 @@ from ._rules import (
     INERTIA_REL_TOL,
     JOINT_TYPES,
     MASS_MATRIX_REL_TOL,
+    MAX_ARMATURE,
+    MAX_DAMPING,
     N_MASS_MATRIX_SAMPLES,
     inertia_violation,
 )
 from .fidelity import FIDELITY_REL_TOL, check_inertias_match
 from .meshes import check_geometry_paths, check_mesh_paths
 from .model import check_model, refuse_floating_base
+from .unread import transmission_joints, unread_physics
 from .urdf import check_urdf, parse_urdf_xml
 
 __all__ = [
@@ -31,6 +34,8 @@ __all__ = [
     "INERTIA_REL_TOL",
     "JOINT_TYPES",
     "MASS_MATRIX_REL_TOL",
+    "MAX_ARMATURE",
+    "MAX_DAMPING",
     "N_MASS_MATRIX_SAMPLES",
     "check_geometry_paths",
     "check_inertias_match",
@@ -40,4 +45,6 @@ __all__ = [
     "inertia_violation",
     "parse_urdf_xml",
     "refuse_floating_base",
+    "transmission_joints",
+    "unread_physics",
 ]

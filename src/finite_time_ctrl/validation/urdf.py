@@ -9,8 +9,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .._user_files import open_regular
 from ..exceptions import ModelError
-from ._rules import AXIS_NORM_TOL, JOINT_TYPES, inertia_violation, welded
+from ._rules import (
+    AXIS_NORM_TOL,
+    JOINT_TYPES,
+    MAX_DAMPING,
+    inertia_violation,
+    welded,
+)
 from ._rules import report as _report
 
 _NUMERIC = {
@@ -22,6 +29,19 @@ _NUMERIC = {
 }
 
 
+#: Largest URDF file read [bytes]: a URDF with its meshes in other files
+#: is at most a few MB; this is far beyond.
+MAX_URDF_BYTES = 16 * 2**20
+#: Most links a URDF may have: a 16-joint hand on an arm has about 30.
+MAX_LINKS = 10_000
+#: Deepest tree accepted, in joints from the root link to a link. urdfdom
+#: and Pinocchio build the tree recursively, about 2.2 kB of C stack per
+#: level: a chain crashed the process (SIGSEGV, no Python error) from
+#: about 3750 levels under an 8 MB stack limit and 950 under 2 MB
+#: (measured with pin 4.1). 256 levels need about 0.6 MB, a margin of
+#: 3.7 below the smallest stack measured; real arms are 6 to 20 deep.
+MAX_DEPTH = 256
+
 _REQUIRED = {
     "mass": ("value",),
     "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
@@ -32,15 +52,23 @@ _VECTORS = {"origin": ("xyz", "rpy"), "axis": ("xyz",)}
 def parse_urdf_xml(path: Path) -> ET.Element:
     """Return the ``<robot>`` element of a URDF, strictly parsed.
 
+    The file must be a regular file of at most :data:`MAX_URDF_BYTES`,
+    with at most :data:`MAX_LINKS` links and a tree at most
+    :data:`MAX_DEPTH` joints deep: all checked before Pinocchio sees it.
+
     Args:
         path: The URDF file.
 
     Raises:
-        ModelError: If the XML is malformed (with line and column), the root
-            is not ``<robot>``, or a numeric attribute is not a number.
+        FileNotFoundError: If there is no such file.
+        ModelError: If it is not a regular file or too large, the XML is
+            malformed (with line and column), the root is not ``<robot>``,
+            a numeric attribute is not a number, or the tree has too many
+            links or is too deep.
     """
     try:
-        root = ET.parse(path).getroot()
+        with open_regular(path, "URDF", ModelError, MAX_URDF_BYTES) as f:
+            root = ET.parse(f).getroot()
     except ET.ParseError as err:
         line, col = err.position
         reason = str(err).split(":")[0]
@@ -134,9 +162,16 @@ def _check_structure(path, root):
                 )
             ends[end] = tag.get("link")
             if ends[end] not in seen:
+                fix = ""
+                if ends[end] == "world":
+                    fix = (
+                        ": a file written to be included in a scene (Gazebo, "
+                        'ROS) leaves the world to it; add <link name="world"/>'
+                        " to the file to fix the base to the world there"
+                    )
                 raise ModelError(
                     f"{path}: joint {name!r}: its {end} link {ends[end]!r} "
-                    f"is not defined in the file"
+                    f"is not defined in the file{fix}"
                 )
         if jtype in ("revolute", "prismatic") and el.find("limit") is None:
             raise ModelError(
@@ -150,6 +185,12 @@ def _check_structure(path, root):
                 f"{parent_of[child][0]!r} and {name!r}; a URDF is a tree"
             )
         parent_of[child] = (name, ends["parent"])
+    if len(links) > MAX_LINKS:
+        raise ModelError(
+            f"{path}: the file has {len(links)} links, more than "
+            f"{MAX_LINKS}; no manipulator has that many, and parsing it "
+            f"would take the time and memory of a much larger model"
+        )
     roots = [name for name in links if name not in parent_of]
     if len(roots) != 1:
         what = ", ".join(repr(r) for r in roots) if roots else "none"
@@ -161,11 +202,20 @@ def _check_structure(path, root):
     children = {}
     for child, (_, parent) in parent_of.items():
         children.setdefault(parent, []).append(child)
-    reached, stack = set(), [roots[0]]
+    reached, stack = set(), [(roots[0], 0)]
     while stack:
-        link = stack.pop()
+        link, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ModelError(
+                f"{path}: link {link!r} is {depth} joints from the root "
+                f"link {roots[0]!r}, deeper than {MAX_DEPTH}: Pinocchio's "
+                f"URDF parser recurses once per level and overflows its "
+                f"stack (it crashed the process from about 3750 levels with "
+                f"an 8 MB stack, 950 with 2 MB); no manipulator is that "
+                f"deep"
+            )
         reached.add(link)
-        stack.extend(children.get(link, ()))
+        stack.extend((c, depth + 1) for c in children.get(link, ()))
     lost = [name for name in links if name not in reached]
     if lost:
         raise ModelError(
@@ -201,7 +251,7 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     links = {link.name for link in robot.links}
     joints = {joint.name for joint in robot.joints}
     for joint in robot.joints:
-        where = f"{path.name}: joint {joint.name!r}"
+        where = f"{path}: joint {joint.name!r}"
         if joint.type not in JOINT_TYPES:
             raise ModelError(
                 f"{where} has unknown type {joint.type!r}; URDF joint types "
@@ -229,7 +279,7 @@ def check_urdf(path: Path, robot, *, strict: bool = True) -> None:
     for link in robot.links:
         if link.inertial is not None:
             _check_inertial(
-                f"{path.name}: link {link.name!r}",
+                f"{path}: link {link.name!r}",
                 link.inertial.mass,
                 link.inertial.inertia,
                 welded
@@ -289,6 +339,12 @@ def _check_dynamics(where, dynamics, strict):
             raise ModelError(
                 f"{where} has <dynamics {key}={val!r}>; it must be a finite "
                 f"number >= 0"
+            )
+        if key == "damping" and val > MAX_DAMPING:
+            raise ModelError(
+                f"{where} has <dynamics damping={val!r}>; it must lie in "
+                f"[0, {MAX_DAMPING:g}] N m s/rad (it relaxes a 1 kg m^2 "
+                f"link in a nanosecond at the bound)"
             )
         if val < 0:
             _report(

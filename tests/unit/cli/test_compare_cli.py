@@ -160,6 +160,11 @@ def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
             '[scenarios.tuned]\n"gain.Kp" = 20.0\n',
             "scenario 'tuned': factor 'gain.Kp': a scenario sets plant.*",
         ),
+        # Issue 22: an internal TypeError before.
+        (
+            '[scenarios.big]\ndisturbance = "big"\n',
+            "scenario 'big': disturbance must be a table; got 'big'",
+        ),
     ],
 )
 def test_a_bad_scenario_file_exits_2_naming_the_culprit(
@@ -250,7 +255,8 @@ payload_frame = "joint2"
 
 def test_list_scenarios_prints_every_built_in_one(capsys):
     assert main(["compare", "--list-scenarios"]) == 0
-    lines = capsys.readouterr().out.splitlines()
+    header, *lines = capsys.readouterr().out.splitlines()
+    assert header.startswith("for paper_2dof: torques sized for")
     assert [line.split()[0] for line in lines] == list(SCENARIOS)
 
 
