@@ -59,9 +59,16 @@ if(FTC_ENGINE_REASON STREQUAL "")
   nanobind_add_module(
     _core NOMINSIZE
     src/engine/module.cpp
+    src/engine/actuators.cpp
+    src/engine/dissipation.cpp
+    src/engine/disturbances.cpp
     src/engine/dynamics.cpp
+    src/engine/exponential.cpp
     src/engine/laws.cpp
-    src/engine/rollout.cpp)
+    src/engine/parameters.cpp
+    src/engine/rollout.cpp
+    src/engine/sampled.cpp
+    src/engine/sensors.cpp)
   # No -march=native: the extension must keep the wheel's baseline x86-64
   # flags, or Eigen's alignment differs from libpinocchio's.
   target_compile_definitions(

@@ -1,25 +1,31 @@
 // The fixed-step integrators of finite_time_ctrl.integrators, held torque:
-// each step is the twin of its Python class's step().
+// each step is the twin of its Python class's step(); and the exponential
+// RK4 step a PinocchioPlant takes where its dissipation is stiff
+// (finite_time_ctrl.plants._exponential, exponential.hpp).
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "dynamics.hpp"
+#include "exponential.hpp"
 
 namespace ftc {
 
-enum class Method { RK4, Midpoint, SemiImplicitEuler };
+enum class Method { RK4, Midpoint, SemiImplicitEuler, ExponentialRK4 };
 
-// Every integrator the engine has, by the name of its Python class
-// (Integrator.name): the one table both sides read.
+// Every step the engine has, by name: an integrator's by the name of its
+// Python class (Integrator.name), the exponential one by
+// plants._exponential.NAME. The one table both sides read.
 inline const std::vector<std::pair<std::string, Method>> &integrators() {
   static const std::vector<std::pair<std::string, Method>> table = {
       {"rk4", Method::RK4},
       {"midpoint", Method::Midpoint},
       {"euler", Method::SemiImplicitEuler},
+      {"exponential_rk4", Method::ExponentialRK4},
   };
   return table;
 }
@@ -39,9 +45,14 @@ struct Integrator {
   Method method;
   Vec a1, a2, a3, a4, v2, v3, v4, qs, dv, t;
 
+  std::unique_ptr<ExponentialRK4> exponential;
+
   Integrator(Method method_, int nq, int nv)
       : method(method_), a1(nv), a2(nv), a3(nv), a4(nv), v2(nv), v3(nv),
-        v4(nv), qs(nq), dv(nv), t(nv) {}
+        v4(nv), qs(nq), dv(nv), t(nv) {
+    if (method == Method::ExponentialRK4)
+      exponential = std::make_unique<ExponentialRK4>(nq, nv);
+  }
 
   // One step h [s] in place; false if a forward dynamics found a mass
   // matrix that is not positive definite.
@@ -52,6 +63,8 @@ struct Integrator {
         return midpoint(dyn, data, q, v, tau, h);
       case Method::SemiImplicitEuler:
         return euler(dyn, data, q, v, tau, h);
+      case Method::ExponentialRK4:
+        return exponential->step(dyn, data, q, v, tau, h);
       case Method::RK4:
         break;
     }

@@ -8,98 +8,174 @@ namespace ftc {
 namespace {
 
 // FIDC, Eq. (7): q̈_d - Kp Sig(e)^a1 - Kd Sig(ė)^a2 (FIDC.acceleration).
-void fidc(const Gains &g, const Vec &e, const Vec &de, const Vec &a_d,
-          Vec &a) {
-  const auto Kp = g(0), Kd = g(1), a1 = g(2), a2 = g(3);
-  for (int i = 0; i < a.size(); ++i)
-    a[i] = a_d[i] - Kp[i] * sig(e[i], a1[i]) - Kd[i] * sig(de[i], a2[i]);
-}
+class FIDC final : public Acceleration {
+ public:
+  FIDC(const Parameters &p, int nv)
+      : Kp(p.joint("Kp", nv)), Kd(p.joint("Kd", nv)), a1(p.joint("a1", nv)),
+        a2(p.joint("a2", nv)) {}
+  void operator()(const Vec &e, const Vec &de, const Vec &a_d,
+                  Vec &a) const override {
+    for (int i = 0; i < a.size(); ++i)
+      a[i] = a_d[i] - Kp[i] * sig(e[i], a1[i]) - Kd[i] * sig(de[i], a2[i]);
+  }
+
+ private:
+  Vec Kp, Kd, a1, a2;
+};
 
 // IDC, Eq. (17): q̈_d - Kp e - Kd ė (IDC.acceleration).
-void idc(const Gains &g, const Vec &e, const Vec &de, const Vec &a_d,
-         Vec &a) {
-  const auto Kp = g(0), Kd = g(1);
-  for (int i = 0; i < a.size(); ++i)
-    a[i] = a_d[i] - Kp[i] * e[i] - Kd[i] * de[i];
-}
+class IDC final : public Acceleration {
+ public:
+  IDC(const Parameters &p, int nv)
+      : Kp(p.joint("Kp", nv)), Kd(p.joint("Kd", nv)) {}
+  void operator()(const Vec &e, const Vec &de, const Vec &a_d,
+                  Vec &a) const override {
+    for (int i = 0; i < a.size(); ++i)
+      a[i] = a_d[i] - Kp[i] * e[i] - Kd[i] * de[i];
+  }
+
+ private:
+  Vec Kp, Kd;
+};
 
 // CTSM, Eq. (18): s = e + beta Sig(ė)^gamma,
 // q̈_d - [Sig(ė)^(2-gamma) / (beta gamma) + k1 s + k2 Sig(s)^r]
 // (CTSM.acceleration).
-void ctsm(const Gains &g, const Vec &e, const Vec &de, const Vec &a_d,
-          Vec &a) {
-  const auto beta = g(0), gamma = g(1), k1 = g(2), k2 = g(3), r = g(4);
-  for (int i = 0; i < a.size(); ++i) {
-    const double s = e[i] + beta[i] * sig(de[i], gamma[i]);
-    a[i] = a_d[i] - (sig(de[i], 2.0 - gamma[i]) / (beta[i] * gamma[i]) +
-                     k1[i] * s + k2[i] * sig(s, r[i]));
+class CTSM final : public Acceleration {
+ public:
+  CTSM(const Parameters &p, int nv)
+      : beta(p.joint("beta", nv)), gamma(p.joint("gamma", nv)),
+        k1(p.joint("k1", nv)), k2(p.joint("k2", nv)), r(p.joint("r", nv)) {}
+  void operator()(const Vec &e, const Vec &de, const Vec &a_d,
+                  Vec &a) const override {
+    for (int i = 0; i < a.size(); ++i) {
+      const double s = e[i] + beta[i] * sig(de[i], gamma[i]);
+      a[i] = a_d[i] - (sig(de[i], 2.0 - gamma[i]) / (beta[i] * gamma[i]) +
+                       k1[i] * s + k2[i] * sig(s, r[i]));
+    }
   }
-}
 
-// The computed-torque PID (PID.acceleration): IDC's acceleration minus
-// Ki z, z the integral of the error.
-void pid(const Gains &g, const Vec &z, const Vec &e, const Vec &de,
-         const Vec &a_d, Vec &a) {
-  const auto Kp = g(0), Ki = g(1), Kd = g(2);
-  for (int i = 0; i < a.size(); ++i)
-    a[i] = (a_d[i] - Kp[i] * e[i] - Kd[i] * de[i]) - Ki[i] * z[i];
-}
-
-using Acceleration = void (*)(const Gains &, const Vec &, const Vec &,
-                              const Vec &, Vec &);
+ private:
+  Vec beta, gamma, k1, k2, r;
+};
 
 // InverseDynamicsController.batch_torques: rnea(q, v, u) + D v with the
-// commanded acceleration u of the law F.
-template <Acceleration F>
-void computed_torque(const Dynamics &dyn, Data &data, const Gains &g,
-                     const Vec &, const Vec &q, const Vec &v, const Vec &q_d,
-                     const Vec &v_d, const Vec &a_d, Work &w, Vec &tau) {
-  dyn.error(q, q_d, w.e);
-  w.de = v - v_d;
-  F(g, w.e, w.de, a_d, w.a);
-  dyn.inverse(data, q, v, w.a, tau);
-}
+// commanded acceleration u of the law.
+class ComputedTorque final : public LawTwin {
+ public:
+  ComputedTorque(std::unique_ptr<Acceleration> u, const Dynamics &dyn)
+      : u_(std::move(u)), dyn_(dyn), e_(dyn.nv()), de_(dyn.nv()),
+        a_(dyn.nv()) {}
+  void torque(Data &data, const LawInput &in, Vec &tau) override {
+    dyn_.error(in.q, in.q_d, e_);
+    de_ = in.v - in.v_d;
+    (*u_)(e_, de_, in.a_d, a_);
+    dyn_.inverse(data, in.q, in.v, a_, tau);
+  }
 
-void pid_torque(const Dynamics &dyn, Data &data, const Gains &g,
-                const Vec &z, const Vec &q, const Vec &v, const Vec &q_d,
-                const Vec &v_d, const Vec &a_d, Work &w, Vec &tau) {
-  dyn.error(q, q_d, w.e);
-  w.de = v - v_d;
-  pid(g, z, w.e, w.de, a_d, w.a);
-  dyn.inverse(data, q, v, w.a, tau);
-}
+ private:
+  std::unique_ptr<Acceleration> u_;
+  const Dynamics &dyn_;
+  Vec e_, de_, a_;
+};
 
-// PID.update_state: z + dt e(t_k), the rectangle rule over the period.
-void integrate_error(const Gains &, const Work &w, double dt, Vec &z) {
-  z += dt * w.e;
-}
+// The computed-torque PID (PID.batch_torques): IDC's acceleration minus
+// Ki z, z the integral of the error, advanced by PID.update_state:
+// z + dt e(t_k), the rectangle rule over the period.
+class PID final : public LawTwin {
+ public:
+  PID(const Parameters &p, const Dynamics &dyn)
+      : dyn_(dyn), Kp(p.joint("Kp", dyn.nv())), Ki(p.joint("Ki", dyn.nv())),
+        Kd(p.joint("Kd", dyn.nv())), z_(Vec::Zero(dyn.nv())), e_(dyn.nv()),
+        de_(dyn.nv()), a_(dyn.nv()) {}
+  void torque(Data &data, const LawInput &in, Vec &tau) override {
+    dyn_.error(in.q, in.q_d, e_);
+    de_ = in.v - in.v_d;
+    for (int i = 0; i < a_.size(); ++i)
+      a_[i] = (in.a_d[i] - Kp[i] * e_[i] - Kd[i] * de_[i]) - Ki[i] * z_[i];
+    dyn_.inverse(data, in.q, in.v, a_, tau);
+  }
+  void update(const LawInput &in) override { z_ += in.dt * e_; }
+  Vec *integral() override { return &z_; }
+
+ private:
+  const Dynamics &dyn_;
+  Vec Kp, Ki, Kd, z_, e_, de_, a_;
+};
 
 // CFPD+, Eq. (19): rnea(q, 0, q̈_d) + C(q, q̇) q̇_d + D q̇_d
 // - Kp Sig(e)^a1 - Kd Sig(ė)^a2 (CFPDPlus.batch_torques).
-void cfpd(const Dynamics &dyn, Data &data, const Gains &g, const Vec &,
-          const Vec &q, const Vec &v, const Vec &q_d, const Vec &v_d,
-          const Vec &a_d, Work &w, Vec &tau) {
-  dyn.error(q, q_d, w.e);
-  w.de = v - v_d;
-  dyn.inverse(data, q, w.zero, a_d, tau);
-  pinocchio::computeCoriolisMatrix(*dyn.model, data, q, v);
-  tau.noalias() += data.C * v_d;
-  tau += (dyn.damping.array() * v_d.array()).matrix();
-  const auto Kp = g(0), Kd = g(1), a1 = g(2), a2 = g(3);
-  for (int i = 0; i < tau.size(); ++i)
-    tau[i] = tau[i] - Kp[i] * sig(w.e[i], a1[i]) - Kd[i] * sig(w.de[i], a2[i]);
+class CFPD final : public LawTwin {
+ public:
+  CFPD(const Parameters &p, const Dynamics &dyn)
+      : dyn_(dyn), Kp(p.joint("Kp", dyn.nv())), Kd(p.joint("Kd", dyn.nv())),
+        a1(p.joint("a1", dyn.nv())), a2(p.joint("a2", dyn.nv())),
+        e_(dyn.nv()), de_(dyn.nv()), zero_(Vec::Zero(dyn.nv())) {}
+  void torque(Data &data, const LawInput &in, Vec &tau) override {
+    dyn_.error(in.q, in.q_d, e_);
+    de_ = in.v - in.v_d;
+    dyn_.inverse(data, in.q, zero_, in.a_d, tau);
+    pinocchio::computeCoriolisMatrix(*dyn_.model, data, in.q, in.v);
+    tau.noalias() += data.C * in.v_d;
+    tau += (dyn_.damping.array() * in.v_d.array()).matrix();
+    for (int i = 0; i < tau.size(); ++i)
+      tau[i] = tau[i] - Kp[i] * sig(e_[i], a1[i]) - Kd[i] * sig(de_[i], a2[i]);
+  }
+
+ private:
+  const Dynamics &dyn_;
+  Vec Kp, Kd, a1, a2, e_, de_, zero_;
+};
+
+template <class U>
+std::unique_ptr<Acceleration> acceleration_of(const Parameters &p, int nv) {
+  return std::make_unique<U>(p, nv);
+}
+
+template <class U>
+std::unique_ptr<LawTwin> computed_torque(const LawSpec &spec,
+                                         const Dynamics &dyn, double) {
+  return std::make_unique<ComputedTorque>(
+      std::make_unique<U>(spec.params, dyn.nv()), dyn);
+}
+
+template <class Law>
+std::unique_ptr<LawTwin> torque_law(const LawSpec &spec, const Dynamics &dyn,
+                                    double) {
+  return std::make_unique<Law>(spec.params, dyn);
+}
+
+std::vector<ParameterSpec> joint_gains(std::vector<std::string> names) {
+  std::vector<ParameterSpec> out;
+  for (auto &name : names) out.push_back({std::move(name), Kind::Joint});
+  return out;
 }
 
 }  // namespace
 
+std::unique_ptr<Acceleration> fidc_acceleration(const Parameters &p, int nv) {
+  return std::make_unique<FIDC>(p, nv);
+}
+
+std::unique_ptr<Acceleration> ctsm_acceleration(const Parameters &p, int nv) {
+  return std::make_unique<CTSM>(p, nv);
+}
+
 const std::vector<LawEntry> &laws() {
   static const std::vector<LawEntry> table = {
-      {"fidc", {"Kp", "Kd", "a1", "a2"}, computed_torque<fidc>, nullptr},
-      {"idc", {"Kp", "Kd"}, computed_torque<idc>, nullptr},
-      {"ctsm", {"beta", "gamma", "k1", "k2", "r"}, computed_torque<ctsm>,
+      {"fidc", joint_gains({"Kp", "Kd", "a1", "a2"}), true,
+       computed_torque<FIDC>, acceleration_of<FIDC>},
+      {"idc", joint_gains({"Kp", "Kd"}), true, computed_torque<IDC>,
+       acceleration_of<IDC>},
+      {"ctsm", joint_gains({"beta", "gamma", "k1", "k2", "r"}), true,
+       computed_torque<CTSM>, acceleration_of<CTSM>},
+      {"cfpd", joint_gains({"Kp", "Kd", "a1", "a2"}), true, torque_law<CFPD>,
        nullptr},
-      {"cfpd", {"Kp", "Kd", "a1", "a2"}, cfpd, nullptr},
-      {"pid", {"Kp", "Ki", "Kd"}, pid_torque, integrate_error},
+      {"pid", joint_gains({"Kp", "Ki", "Kd"}), true, torque_law<PID>,
+       nullptr},
+      sampled_damping_entry(),
+      sampled_fidc_entry(),
+      implicit_ctsm_entry(),
   };
   return table;
 }
@@ -112,6 +188,23 @@ const LawEntry &law_named(const std::string &name) {
   }
   throw std::invalid_argument("the engine has no law named '" + name +
                               "'; it has " + known);
+}
+
+std::unique_ptr<LawTwin> make_law(const LawSpec &spec, const Dynamics &dyn,
+                                  double dt) {
+  const LawEntry &entry = law_named(spec.name);
+  check_parameters(spec.params, entry.params, dyn.nv());
+  return entry.make(spec, dyn, dt);
+}
+
+std::unique_ptr<Acceleration> make_acceleration(const LawSpec &spec, int nv) {
+  const LawEntry &entry = law_named(spec.name);
+  if (!entry.acceleration)
+    throw std::invalid_argument("the engine's law '" + spec.name +
+                                "' is not a computed-torque law (it has no "
+                                "commanded acceleration to build on)");
+  check_parameters(spec.params, entry.params, nv);
+  return entry.acceleration(spec.params, nv);
 }
 
 }  // namespace ftc

@@ -5,32 +5,21 @@
 // holds them to the agreement contract of docs/performance.md. The engine
 // knows a law by the name its Python class declares (engine_name) and
 // reads its gains by name: the table below is the one definition of both
-// (laws()). Adding a law is one function and one entry of that table.
+// (laws()). A member's law is a twin object holding its gains and its
+// state (PID's integral, a sampled-data law's history), built once per
+// rollout. Adding a law is one class and one entry of that table.
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "dynamics.hpp"
+#include "integrator.hpp"
+#include "parameters.hpp"
 
 namespace ftc {
-
-// The gains of one member, each (nv,), in the order of its law's `params`.
-struct Gains {
-  const double *p;
-  int nv;
-  Eigen::Map<const Vec> operator()(int j) const {
-    return Eigen::Map<const Vec>(p + j * nv, nv);
-  }
-};
-
-// Scratch vectors of one thread, sized once. After a law's torque, e and
-// de hold the errors of Eq. (5) at that state.
-struct Work {
-  Vec e, de, a, zero;
-  explicit Work(int nv) : e(nv), de(nv), a(nv), zero(Vec::Zero(nv)) {}
-};
 
 // Sig(x)^a of Eq. (6): |x|^a sgn(x), with sgn(0) = 0 (numpy.copysign).
 // NumPy computes |x| ** 0.5 as a square root, so does this.
@@ -39,21 +28,61 @@ inline double sig(double x, double a) {
   return std::copysign(a == 0.5 ? std::sqrt(m) : std::pow(m, a), x);
 }
 
-// The torque of a law at one state: Controller.batch_torques for one row.
-// z is the law's state (zero-size for a stateless law).
-using TorqueFn = void (*)(const Dynamics &dyn, Data &data, const Gains &g,
-                          const Vec &z, const Vec &q, const Vec &v,
-                          const Vec &q_d, const Vec &v_d, const Vec &a_d,
-                          Work &w, Vec &tau);
-// The state one period dt later (Controller.update_state), called after
-// the torque of the same instant (w.e, w.de hold its errors).
-using UpdateFn = void (*)(const Gains &g, const Work &w, double dt, Vec &z);
+// What a law reads at one instant.
+struct LawInput {
+  const Vec &q, &v, &q_d, &v_d, &a_d;
+  double t, dt;
+};
+
+// One member's law.
+class LawTwin {
+ public:
+  virtual ~LawTwin() = default;
+  // Controller.batch_torques for one member: tau at its state.
+  virtual void torque(Data &data, const LawInput &in, Vec &tau) = 0;
+  // Controller.update_state, called after the torque of the same instant.
+  virtual void update(const LawInput &) {}
+  // The integral of a law whose state is one (PID's z, (nv,)), or nullptr:
+  // what Controller.torque's one-state call passes in.
+  virtual Vec *integral() { return nullptr; }
+};
+
+// A computed-torque law's commanded acceleration u(e, de, a_d), with its
+// gains (InverseDynamicsController.acceleration): what a wrapper and a
+// sampled-data law build on.
+class Acceleration {
+ public:
+  virtual ~Acceleration() = default;
+  virtual void operator()(const Vec &e, const Vec &de, const Vec &a_d,
+                          Vec &a) const = 0;
+};
+
+// How a plant steps a period: the twin of a PinocchioPlant at the period
+// the loop runs at (its dynamics, its step by name, its substeps).
+struct PlantSpec {
+  const Dynamics *dyn = nullptr;
+  Method method = Method::RK4;
+  int substeps = 1;
+};
+
+// A law and its parameters, as Python described it.
+struct LawSpec {
+  std::string name;
+  Parameters params;
+};
 
 struct LawEntry {
-  std::string name;                 // the Python class's engine_name
-  std::vector<std::string> params;  // the gains it reads, by name
-  TorqueFn torque;
-  UpdateFn update;  // nullptr: the law has no state
+  std::string name;  // the Python class's engine_name
+  std::vector<ParameterSpec> params;
+  // Whether Controller.torque may call it for one state with no period
+  // and at most an integral for state (the single-state fast path).
+  bool one_state;
+  // Builds one member's law on the law's dynamics at period dt.
+  std::unique_ptr<LawTwin> (*make)(const LawSpec &, const Dynamics &,
+                                   double dt);
+  // Builds its commanded acceleration, for a computed-torque law whose
+  // torque is InverseDynamicsController's; nullptr for the others.
+  std::unique_ptr<Acceleration> (*acceleration)(const Parameters &, int nv);
 };
 
 // Every law the engine has.
@@ -62,5 +91,24 @@ const std::vector<LawEntry> &laws();
 // The entry named `name`; std::invalid_argument (naming the known ones)
 // if there is none.
 const LawEntry &law_named(const std::string &name);
+
+// One member's law from its description (parameters checked against the
+// entry): std::invalid_argument names what is missing or misshapen.
+std::unique_ptr<LawTwin> make_law(const LawSpec &spec, const Dynamics &dyn,
+                                  double dt);
+
+// The acceleration of a computed-torque law's description;
+// std::invalid_argument if the law is not one.
+std::unique_ptr<Acceleration> make_acceleration(const LawSpec &spec, int nv);
+
+// The laws beyond the paper's that build on a computed-torque law
+// (sampled.cpp): their entries of laws().
+LawEntry sampled_damping_entry();
+LawEntry sampled_fidc_entry();
+LawEntry implicit_ctsm_entry();
+
+// The computed-torque laws' accelerations (laws.cpp), for sampled.cpp.
+std::unique_ptr<Acceleration> fidc_acceleration(const Parameters &, int nv);
+std::unique_ptr<Acceleration> ctsm_acceleration(const Parameters &, int nv);
 
 }  // namespace ftc

@@ -9,10 +9,13 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
 #include <chrono>
+#include <limits>
+#include <memory>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -20,6 +23,7 @@
 
 #include "laws.hpp"
 #include "rollout.hpp"
+#include "stages.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -45,24 +49,6 @@ ftc::Vec vec(const Array1 &a) {
   return Eigen::Map<const ftc::Vec>(a.data(), static_cast<Eigen::Index>(a.shape(0)));
 }
 
-// Append the gains of `entry`, read by name from `gains` (name -> (nv,)
-// float64 array), to `out`; std::invalid_argument names a missing or
-// misshapen gain.
-void pack_gains(const ftc::LawEntry &entry, const nb::dict &gains, size_t nv,
-                std::vector<double> &out) {
-  for (const auto &name : entry.params) {
-    if (!gains.contains(name.c_str()))
-      throw std::invalid_argument("the engine's law '" + entry.name +
-                                  "' reads the gain '" + name +
-                                  "', which was not given");
-    const auto a = nb::cast<Array1>(gains[name.c_str()]);
-    if (a.shape(0) != nv)
-      throw std::invalid_argument("the gain '" + name + "' of law '" +
-                                  entry.name + "' must have shape (nv,)");
-    out.insert(out.end(), a.data(), a.data() + nv);
-  }
-}
-
 // A Robot's dynamics; keeps its pin.Model alive.
 struct PyDynamics {
   nb::object owner;
@@ -85,25 +71,154 @@ struct PyDynamics {
   }
 };
 
+using Numbers =
+    nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+// The Python objects a description refers to (Dynamics handles), kept
+// alive as long as what was built from it.
+using Owners = std::vector<nb::object>;
+
+ftc::PlantSpec parse_plant(nb::handle obj, Owners &owners) {
+  const auto d = nb::cast<nb::dict>(obj);
+  for (const char *key : {"dynamics", "integrator", "substeps"})
+    if (!d.contains(key))
+      throw std::invalid_argument(std::string("a plant is described by "
+                                              "dynamics, integrator and "
+                                              "substeps; ") +
+                                  key + " is missing");
+  nb::object dynamics = d["dynamics"];
+  owners.push_back(dynamics);
+  ftc::PlantSpec plant;
+  plant.dyn = &nb::cast<PyDynamics &>(dynamics).dyn;
+  plant.method = ftc::method_named(nb::cast<std::string>(d["integrator"]));
+  plant.substeps = nb::cast<int>(d["substeps"]);
+  if (plant.substeps < 1)
+    throw std::invalid_argument("a plant takes substeps >= 1 per period");
+  return plant;
+}
+
+ftc::LawSpec parse_law(nb::handle obj, Owners &owners);
+
+// The parameters of `owner`, read by the names and kinds of its table
+// entry from `given` (name -> value); the table drives the reading, and a
+// name it does not list is refused.
+ftc::Parameters parse_parameters(const std::string &owner,
+                                 const std::vector<ftc::ParameterSpec> &specs,
+                                 const nb::dict &given, Owners &owners) {
+  ftc::Parameters p;
+  p.owner = owner;
+  size_t used = 0;
+  for (const auto &spec : specs) {
+    const char *name = spec.name.c_str();
+    if (!given.contains(name) || given[name].is_none()) {
+      if (given.contains(name)) ++used;
+      if (spec.optional) continue;
+      throw std::invalid_argument(owner + " reads the parameter '" +
+                                  spec.name + "', which was not given");
+    }
+    ++used;
+    nb::handle value = given[name];
+    switch (spec.kind) {
+      case ftc::Kind::Joint:
+      case ftc::Kind::Scalar:
+      case ftc::Kind::Numbers: {
+        Numbers a;
+        if (!nb::try_cast(value, a))
+          throw std::invalid_argument(owner + ": the parameter '" +
+                                      spec.name +
+                                      "' must be a float64 vector");
+        p.numbers[spec.name].assign(a.data(), a.data() + a.shape(0));
+        break;
+      }
+      case ftc::Kind::Word:
+        p.words[spec.name] = nb::cast<std::string>(value);
+        break;
+      case ftc::Kind::Law:
+        p.laws[spec.name] =
+            std::make_shared<const ftc::LawSpec>(parse_law(value, owners));
+        break;
+      case ftc::Kind::Plant:
+        p.plants[spec.name] =
+            std::make_shared<const ftc::PlantSpec>(parse_plant(value, owners));
+        break;
+    }
+  }
+  if (used != given.size())
+    throw std::invalid_argument(owner +
+                                " was given a parameter its table does not "
+                                "list");
+  return p;
+}
+
+// {"name": ..., "parameters": {...}}: the twin's name and its parameters.
+std::pair<std::string, nb::dict> named(nb::handle obj) {
+  const auto d = nb::cast<nb::dict>(obj);
+  if (!d.contains("name") || !d.contains("parameters"))
+    throw std::invalid_argument("a stage is described by its name and its "
+                                "parameters");
+  return {nb::cast<std::string>(d["name"]),
+          nb::cast<nb::dict>(d["parameters"])};
+}
+
+ftc::LawSpec parse_law(nb::handle obj, Owners &owners) {
+  auto [name, given] = named(obj);
+  const ftc::LawEntry &entry = ftc::law_named(name);
+  return {name, parse_parameters("the engine's law '" + name + "'",
+                                 entry.params, given, owners)};
+}
+
+template <class Twin>
+ftc::StageSpec parse_stage(const std::vector<ftc::StageEntry<Twin>> &table,
+                           const char *kind, nb::handle obj, Owners &owners) {
+  auto [name, given] = named(obj);
+  const auto &entry = ftc::entry_named(table, kind, name);
+  ftc::StageSpec spec;
+  spec.name = name;
+  spec.params = parse_parameters(
+      std::string("the engine's ") + kind + " '" + name + "'", entry.params,
+      given, owners);
+  const auto d = nb::cast<nb::dict>(obj);
+  if (d.contains("draws")) {
+    const auto where = nb::cast<std::pair<int, int64_t>>(d["draws"]);
+    spec.feed = where.first;
+    spec.row = where.second;
+  }
+  return spec;
+}
+
+template <class Twin>
+std::vector<ftc::StageSpec> parse_stages(
+    const std::vector<ftc::StageEntry<Twin>> &table, const char *kind,
+    const nb::dict &member, const char *key, Owners &owners) {
+  std::vector<ftc::StageSpec> out;
+  if (!member.contains(key)) return out;
+  for (nb::handle item : nb::cast<nb::list>(member[key]))
+    out.push_back(parse_stage(table, kind, item, owners));
+  return out;
+}
+
 // One controller's law at one state: Controller.torque on the engine.
 struct PyLaw {
-  nb::object owner;  // the PyDynamics
+  Owners owners;  // the PyDynamics
   const ftc::Dynamics *dyn;
-  const ftc::LawEntry &law;
-  std::vector<double> gains;  // in the order of law.params
+  std::unique_ptr<ftc::LawTwin> law;
   ftc::Data data;
-  ftc::Work work;
-  ftc::Vec q, v, q_d, v_d, a_d, z, tau;
+  ftc::Vec q, v, q_d, v_d, a_d, tau;
 
-  PyLaw(nb::handle dynamics, const std::string &name, const nb::dict &gains_)
-      : owner(nb::borrow(dynamics)),
+  PyLaw(nb::handle dynamics, const std::string &name, const nb::dict &given)
+      : owners{nb::borrow(dynamics)},
         dyn(&nb::cast<PyDynamics &>(dynamics).dyn),
-        law(ftc::law_named(name)),
         data(*dyn->model),
-        work(dyn->nv()),
         q(dyn->nq()), v(dyn->nv()), q_d(dyn->nq()), v_d(dyn->nv()),
-        a_d(dyn->nv()), z(ftc::Vec::Zero(dyn->nv())), tau(dyn->nv()) {
-    pack_gains(law, gains_, static_cast<size_t>(dyn->nv()), gains);
+        a_d(dyn->nv()), tau(dyn->nv()) {
+    const ftc::LawEntry &entry = ftc::law_named(name);
+    if (!entry.one_state)
+      throw std::invalid_argument("the engine's law '" + name +
+                                  "' needs the loop's period and state; it "
+                                  "has no one-state call");
+    ftc::LawSpec spec{name, parse_parameters("the engine's law '" + name + "'",
+                                             entry.params, given, owners)};
+    law = ftc::make_law(spec, *dyn, std::numeric_limits<double>::quiet_NaN());
   }
 
   // Copy n float64 between `data` and a C-contiguous float64 buffer of n
@@ -142,35 +257,18 @@ struct PyLaw {
     if (!(read(q_, q) && read(v_, v) && read(q_d_, q_d) && read(v_d_, v_d) &&
           read(a_d_, a_d)))
       return false;
-    if (z_.is_none())
-      z.setZero();
-    else if (!read(z_, z))
+    ftc::Vec *z = law->integral();
+    if (z_.is_none()) {
+      if (z) z->setZero();
+    } else if (!z || !read(z_, *z)) {
       return false;
-    const ftc::Gains g{gains.data(), dyn->nv()};
-    law.torque(*dyn, data, g, z, q, v, q_d, v_d, a_d, work, tau);
+    }
+    const ftc::LawInput in{q, v, q_d, v_d, a_d, 0.0,
+                           std::numeric_limits<double>::quiet_NaN()};
+    law->torque(data, in, tau);
     return transfer(out, tau.data(), tau.size(), true);
   }
 };
-
-// The laws of a batch, built once per rollout: each member's law by name
-// and its gains by name.
-ftc::Members make_members(PyDynamics &dynamics,
-                          const std::vector<std::string> &names,
-                          const std::vector<nb::dict> &gains) {
-  if (names.size() != gains.size())
-    throw std::invalid_argument("one law name and one gains table per member");
-  const auto nv = static_cast<size_t>(dynamics.dyn.nv());
-  ftc::Members m;
-  m.entry.reserve(names.size());
-  m.offset.reserve(names.size());
-  for (size_t i = 0; i < names.size(); ++i) {
-    const ftc::LawEntry &entry = ftc::law_named(names[i]);
-    m.entry.push_back(&entry);
-    m.offset.push_back(m.gains.size());
-    pack_gains(entry, gains[i], nv, m.gains);
-  }
-  return m;
-}
 
 ftc::Block block(Array3 &a) {
   return {a.data(), a.stride(0), a.stride(1)};
@@ -182,66 +280,117 @@ ftc::Block ref_block(const CArray3 &a) {
           a.shape(1) == 1 ? 0 : a.stride(1)};
 }
 
-void run_chunk(PyDynamics &law_dyn, PyDynamics &plant_dyn,
-               const ftc::Members &members, Array2 q, Array2 v, Array2 z,
-               CArray3 ref_q, CArray3 ref_v, CArray3 ref_a, int64_t k0,
-               int64_t k1, int64_t n_steps, double dt, int substeps,
-               const std::string &integrator,
-               std::optional<Array1> limit, double state_bound,
-               int64_t record_every, Array3 Q, Array3 V, Array3 TAU,
-               Array3 RQ, Array3 RV, Array3 RA,
-               std::optional<nb::ndarray<uint8_t, nb::ndim<3>>> SAT,
-               nb::ndarray<uint8_t, nb::ndim<1>, nb::c_contig> alive,
-               nb::ndarray<int64_t, nb::ndim<1>, nb::c_contig> n_done,
-               nb::ndarray<int64_t, nb::ndim<1>, nb::c_contig> last_step,
-               nb::ndarray<int8_t, nb::ndim<1>, nb::c_contig> fail_code,
-               Array2 fail_q, Array2 fail_v, int n_threads) {
-  const int64_t n = static_cast<int64_t>(q.shape(0));
-  const size_t nq = plant_dyn.dyn.nq(), nv = plant_dyn.dyn.nv();
-  if (q.shape(1) != nq || v.shape(1) != nv || z.shape(1) != nv ||
-      members.entry.size() != static_cast<size_t>(n) ||
-      static_cast<size_t>(law_dyn.dyn.nv()) != nv ||
-      static_cast<size_t>(law_dyn.dyn.nq()) != nq ||
-      ref_q.shape(0) != static_cast<size_t>(k1 - k0) ||
-      ref_q.shape(2) != nq || ref_v.shape(2) != nv || ref_a.shape(2) != nv ||
-      (limit && limit->shape(0) != nv) || substeps < 1 || record_every < 1)
-    throw std::invalid_argument("run_chunk: inconsistent array shapes");
-  ftc::Rollout r{};
-  r.law_dyn = &law_dyn.dyn;
-  r.plant_dyn = &plant_dyn.dyn;
-  r.members = &members;
-  r.q = q.data();
-  r.v = v.data();
-  r.z = z.data();
-  r.ref_q = ref_block(ref_q);
-  r.ref_v = ref_block(ref_v);
-  r.ref_a = ref_block(ref_a);
-  r.k0 = k0;
-  r.k1 = k1;
-  r.n_steps = n_steps;
-  r.dt = dt;
-  r.substeps = substeps;
-  r.method = ftc::method_named(integrator);
-  r.limit = limit ? limit->data() : nullptr;
-  r.state_bound = state_bound;
-  r.record_every = record_every;
-  r.Q = block(Q);
-  r.V = block(V);
-  r.TAU = block(TAU);
-  r.RQ = block(RQ);
-  r.RV = block(RV);
-  r.RA = block(RA);
-  r.SAT = SAT ? SAT->data() : nullptr;
-  r.sat_s0 = SAT ? SAT->stride(0) : 0;
-  r.sat_s1 = SAT ? SAT->stride(1) : 0;
-  r.alive = alive.data();
-  r.n_done = n_done.data();
-  r.last_step = last_step.data();
-  r.fail_code = fail_code.data();
-  r.fail_q = fail_q.data();
-  r.fail_v = fail_v.data();
-  nb::gil_scoped_release release;
-  ftc::run(r, n, n_threads);
+// A rollout's members on the engine, built once: the twins of each
+// member's law and stages, read by name from its description (a dict:
+// law, sensors, actuators, disturbances, saturation), and their state,
+// kept from chunk to chunk.
+struct PyBatch {
+  Owners owners;
+  std::unique_ptr<ftc::Batch> batch;
+  size_t nq, nv;
+
+  PyBatch(nb::handle law_dynamics, const nb::dict &plant, double dt,
+          const nb::list &members) {
+    owners.push_back(nb::borrow(law_dynamics));
+    const ftc::Dynamics &law_dyn = nb::cast<PyDynamics &>(law_dynamics).dyn;
+    const ftc::PlantSpec plant_spec = parse_plant(plant, owners);
+    std::vector<ftc::MemberSpec> specs;
+    specs.reserve(members.size());
+    for (nb::handle item : members) {
+      const auto d = nb::cast<nb::dict>(item);
+      ftc::MemberSpec m;
+      m.law = parse_law(d["law"], owners);
+      m.sensors = parse_stages(ftc::sensors(), "sensor", d, "sensors", owners);
+      m.actuators =
+          parse_stages(ftc::actuators(), "actuator", d, "actuators", owners);
+      m.disturbances = parse_stages(ftc::disturbances(), "disturbance", d,
+                                    "disturbances", owners);
+      if (d.contains("saturation") && !d["saturation"].is_none()) {
+        const auto lim = nb::cast<Numbers>(d["saturation"]);
+        m.limit.assign(lim.data(), lim.data() + lim.shape(0));
+      }
+      specs.push_back(std::move(m));
+    }
+    batch = std::make_unique<ftc::Batch>(law_dyn, plant_spec, dt, specs);
+    nq = law_dyn.nq();
+    nv = law_dyn.nv();
+  }
+
+  void run_chunk(Array2 q, Array2 v, CArray3 ref_q, CArray3 ref_v,
+                 CArray3 ref_a, const nb::list &feeds, int64_t k0, int64_t k1,
+                 int64_t n_steps, double state_bound, int64_t record_every,
+                 Array3 Q, Array3 V, Array3 TAU, Array3 RQ, Array3 RV,
+                 Array3 RA,
+                 std::optional<nb::ndarray<uint8_t, nb::ndim<3>>> SAT,
+                 nb::ndarray<uint8_t, nb::ndim<1>, nb::c_contig> alive,
+                 nb::ndarray<int64_t, nb::ndim<1>, nb::c_contig> n_done,
+                 nb::ndarray<int64_t, nb::ndim<1>, nb::c_contig> last_step,
+                 nb::ndarray<int8_t, nb::ndim<1>, nb::c_contig> fail_code,
+                 Array2 fail_q, Array2 fail_v, int n_threads) {
+    const int64_t n = batch->size();
+    const auto rows = static_cast<size_t>(k1 - k0);
+    if (q.shape(0) != static_cast<size_t>(n) || q.shape(1) != nq ||
+        v.shape(0) != static_cast<size_t>(n) || v.shape(1) != nv ||
+        ref_q.shape(0) != rows || ref_q.shape(2) != nq ||
+        ref_v.shape(2) != nv || ref_a.shape(2) != nv || record_every < 1 ||
+        alive.shape(0) != static_cast<size_t>(n))
+      throw std::invalid_argument("run_chunk: inconsistent array shapes");
+    ftc::Chunk c{};
+    for (nb::handle f : feeds) {
+      const auto a = nb::cast<CArray3>(f);
+      if (a.shape(0) != rows)
+        throw std::invalid_argument("run_chunk: draws of another chunk");
+      c.feeds.push_back({a.data(), static_cast<int64_t>(a.shape(1)),
+                         static_cast<int64_t>(a.shape(2))});
+    }
+    c.q = q.data();
+    c.v = v.data();
+    c.ref_q = ref_block(ref_q);
+    c.ref_v = ref_block(ref_v);
+    c.ref_a = ref_block(ref_a);
+    c.k0 = k0;
+    c.k1 = k1;
+    c.n_steps = n_steps;
+    c.state_bound = state_bound;
+    c.record_every = record_every;
+    c.Q = block(Q);
+    c.V = block(V);
+    c.TAU = block(TAU);
+    c.RQ = block(RQ);
+    c.RV = block(RV);
+    c.RA = block(RA);
+    c.SAT = SAT ? SAT->data() : nullptr;
+    c.sat_s0 = SAT ? SAT->stride(0) : 0;
+    c.sat_s1 = SAT ? SAT->stride(1) : 0;
+    c.alive = alive.data();
+    c.n_done = n_done.data();
+    c.last_step = last_step.data();
+    c.fail_code = fail_code.data();
+    c.fail_q = fail_q.data();
+    c.fail_v = fail_v.data();
+    nb::gil_scoped_release release;
+    batch->run(c, n_threads);
+  }
+};
+
+// A table's parameters for Python: [(name, kind, optional), ...].
+nb::list parameter_list(const std::vector<ftc::ParameterSpec> &specs) {
+  nb::list out;
+  for (const auto &p : specs)
+    out.append(nb::make_tuple(p.name, ftc::kind_name(p.kind), p.optional));
+  return out;
+}
+
+template <class Twin>
+nb::dict stage_entries(const std::vector<ftc::StageEntry<Twin>> &table) {
+  nb::dict out;
+  for (const auto &entry : table) {
+    nb::dict e;
+    e["parameters"] = parameter_list(entry.params);
+    e["draws_per_joint"] = entry.draws_per_joint;
+    out[entry.name.c_str()] = e;
+  }
+  return out;
 }
 
 // The yardstick: the Pinocchio calls of a rollout alone, the law's (one
@@ -294,27 +443,42 @@ NB_MODULE(_core, m) {
       .def(nb::init<nb::handle, const Array1 &, const Array1 &, double, bool>(),
            "model"_a, "damping"_a, "coulomb"_a, "coulomb_velocity"_a,
            "mimic"_a);
-  nb::class_<ftc::Members>(m, "Members");
-  m.def("members", &make_members, "dynamics"_a, "names"_a, "gains"_a,
-        "The laws of a batch: each member's law and gains, by name");
   nb::class_<PyLaw>(m, "Law")
       .def(nb::init<nb::handle, const std::string &, const nb::dict &>(),
-           "dynamics"_a, "name"_a, "gains"_a)
+           "dynamics"_a, "name"_a, "parameters"_a)
       .def("into", &PyLaw::into, "q"_a, "v"_a, "q_d"_a, "v_d"_a, "a_d"_a,
            "state"_a.none(), "out"_a);
-  m.def("run_chunk", &run_chunk);
+  nb::class_<PyBatch>(m, "Batch")
+      .def(nb::init<nb::handle, const nb::dict &, double, const nb::list &>(),
+           "law_dynamics"_a, "plant"_a, "dt"_a, "members"_a)
+      .def("run_chunk", &PyBatch::run_chunk);
   m.def(
       "law_table",
       [] {
         nb::dict out;
         for (const auto &entry : ftc::laws()) {
-          nb::list params;
-          for (const auto &p : entry.params) params.append(p);
-          out[entry.name.c_str()] = params;
+          nb::dict e;
+          e["parameters"] = parameter_list(entry.params);
+          e["one_state"] = entry.one_state;
+          e["computed_torque"] = entry.acceleration != nullptr;
+          out[entry.name.c_str()] = e;
         }
         return out;
       },
-      "Every law the engine has: name -> the gains it reads, by name");
+      "Every law the engine has: name -> its parameters (name, kind, "
+      "optional), whether it has a one-state call and whether it is a "
+      "computed-torque law");
+  m.def(
+      "stage_table",
+      [] {
+        nb::dict out;
+        out["sensor"] = stage_entries(ftc::sensors());
+        out["actuator"] = stage_entries(ftc::actuators());
+        out["disturbance"] = stage_entries(ftc::disturbances());
+        return out;
+      },
+      "Every stage the engine has, by kind: name -> its parameters (name, "
+      "kind, optional) and its random draws per velocity and instant");
   m.def(
       "integrator_names",
       [] {

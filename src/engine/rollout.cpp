@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -24,158 +25,216 @@ void put(const Block &b, int64_t row, int64_t i, const Vec &x) {
   std::copy(x.data(), x.data() + x.size(), b.at(row, i));
 }
 
+template <class Twin>
+std::unique_ptr<Twin> make_stage(const std::vector<StageEntry<Twin>> &table,
+                                 const char *kind, const StageSpec &spec,
+                                 const Dynamics &dyn, double dt) {
+  const auto &entry = entry_named(table, kind, spec.name);
+  check_parameters(spec.params, entry.params, dyn.nv());
+  if ((entry.draws_per_joint > 0) != (spec.feed >= 0))
+    throw std::invalid_argument(std::string("the engine's ") + kind + " '" +
+                                spec.name + "' " +
+                                (spec.feed >= 0 ? "draws nothing"
+                                                : "reads draws") +
+                                ", but was described otherwise");
+  return entry.make(spec.params, dyn, dt);
+}
+
 // What a thread reuses from member to member: the Data of both models and
 // the scratch vectors (a pinocchio::Data costs about 17 us to build on a
 // 7-DOF arm, a tenth of a member's 1 s rollout at 1 ms).
 struct Scratch {
   Data law_data, plant_data;
-  Work work;
   Integrator integrator;
+  Measured y;
+  Vec q, v, tau, applied, d, q_next, v_next, q_d, v_d, a_d;
+  std::vector<uint8_t> sat;
 
-  explicit Scratch(const Rollout &r)
-      : law_data(*r.law_dyn->model),
-        plant_data(*r.plant_dyn->model),
-        work(r.plant_dyn->nv()),
-        integrator(r.method, r.plant_dyn->nq(),
-                   r.plant_dyn->nv()) {}
+  Scratch(const Dynamics &law_dyn, const PlantSpec &plant)
+      : law_data(*law_dyn.model),
+        plant_data(*plant.dyn->model),
+        integrator(plant.method, plant.dyn->nq(), plant.dyn->nv()) {
+    const int nq = plant.dyn->nq(), nv = plant.dyn->nv();
+    for (Vec *x : {&q, &q_next, &q_d, &y.q}) x->resize(nq);
+    for (Vec *x : {&v, &tau, &applied, &d, &v_next, &v_d, &a_d, &y.v})
+      x->resize(nv);
+    sat.assign(nv, 0);
+  }
 };
 
-struct Member {
-  const Rollout &r;
-  int64_t i;
-  int nq, nv;
-  const LawEntry &law;
-  Gains gains;
-  Data &law_data, &plant_data;
-  Work &work;
-  Integrator &integrator;
-  Vec q, v, z, tau, q_next, v_next, q_d, v_d, a_d;
+int64_t record_rows(const Chunk &c) {
+  const int64_t K = c.record_every;
+  return c.n_steps / K + 1 + (c.n_steps % K != 0);
+}
 
-  Member(const Rollout &r_, int64_t i_, Scratch &s)
-      : r(r_),
-        i(i_),
-        nq(r_.plant_dyn->nq()),
-        nv(r_.plant_dyn->nv()),
-        law(*r_.members->entry[i_]),
-        gains{r_.members->gains.data() + r_.members->offset[i_],
-              r_.plant_dyn->nv()},
-        law_data(s.law_data),
-        plant_data(s.plant_data),
-        work(s.work),
-        integrator(s.integrator),
-        q(MapVec(r_.q + i_ * nq, nq)),
-        v(MapVec(r_.v + i_ * nv, nv)),
-        z(MapVec(r_.z + i_ * nv, nv)),
-        tau(nv),
-        q_next(nq),
-        v_next(nv),
-        q_d(nq),
-        v_d(nv),
-        a_d(nv) {}
+// The record row of instant k, or -1 if k is not recorded.
+int64_t row_of(const Chunk &c, int64_t k) {
+  if (k % c.record_every == 0) return k / c.record_every;
+  if (k == c.n_steps) return record_rows(c) - 1;
+  return -1;
+}
 
-  int64_t rows() const {
-    const int64_t K = r.record_every;
-    return r.n_steps / K + 1 + (r.n_steps % K != 0);
-  }
+void store(const Chunk &c, int64_t row, int64_t i, const Scratch &s) {
+  put(c.Q, row, i, s.q);
+  put(c.V, row, i, s.v);
+  put(c.TAU, row, i, s.tau);
+  put(c.RQ, row, i, s.q_d);
+  put(c.RV, row, i, s.v_d);
+  put(c.RA, row, i, s.a_d);
+  if (c.SAT)
+    std::copy(s.sat.begin(), s.sat.end(),
+              c.SAT + row * c.sat_s0 + i * c.sat_s1);
+}
 
-  // The record row of instant k, or -1 if k is not recorded.
-  int64_t row_of(int64_t k) const {
-    if (k % r.record_every == 0) return k / r.record_every;
-    if (k == r.n_steps) return rows() - 1;
-    return -1;
-  }
-
-  void store(int64_t row, const std::vector<uint8_t> &sat) {
-    put(r.Q, row, i, q);
-    put(r.V, row, i, v);
-    put(r.TAU, row, i, tau);
-    put(r.RQ, row, i, q_d);
-    put(r.RV, row, i, v_d);
-    put(r.RA, row, i, a_d);
-    if (r.SAT)
-      std::copy(sat.begin(), sat.end(), r.SAT + row * r.sat_s0 + i * r.sat_s1);
-  }
-
-  void run() {
-    std::vector<uint8_t> sat(r.limit ? nv : 0);
-    const double h = r.dt / r.substeps;
-    for (int64_t k = r.k0; k < r.k1; ++k) {
-      const int64_t c = k - r.k0;
-      q_d = Eigen::Map<const Vec>(r.ref_q.at(c, i), nq);
-      v_d = Eigen::Map<const Vec>(r.ref_v.at(c, i), nv);
-      a_d = Eigen::Map<const Vec>(r.ref_a.at(c, i), nv);
-      law.torque(*r.law_dyn, law_data, gains, z, q, v, q_d, v_d, a_d, work,
-                 tau);
-      if (r.limit) {
-        for (int j = 0; j < nv; ++j) {
-          const double lim = r.limit[j], x = tau[j];
-          sat[j] = std::abs(x) > lim;
-          const double lo = (x < -lim) ? -lim : x;  // np.maximum(x, -lim)
-          tau[j] = (lim < lo) ? lim : lo;           // np.minimum(., lim)
-        }
-      }
-      const int64_t row = row_of(k);
-      if (row >= 0) store(row, sat);
-      if (k == r.n_steps) break;
-      if (law.update) law.update(gains, work, r.dt, z);
-      bool definite = true;
-      q_next = q;
-      v_next = v;
-      for (int s = 0; s < r.substeps; ++s)
-        definite &=
-            integrator.step(*r.plant_dyn, plant_data, q_next, v_next, tau, h);
-      if (!(within(v_next, r.state_bound) && within(q_next, r.state_bound))) {
-        const bool inputs_finite = finite(q) && finite(v) && finite(tau);
-        r.fail_code[i] = (!definite && inputs_finite) ? 2 : 1;
-        std::copy(q_next.data(), q_next.data() + nq, r.fail_q + i * nq);
-        std::copy(v_next.data(), v_next.data() + nv, r.fail_v + i * nv);
-        r.alive[i] = 0;
-        r.last_step[i] = k;
-        if (row >= 0) {
-          r.n_done[i] = row + 1;
-        } else {
-          // Its last good instant goes in the next row, which no later
-          // record instant writes for a failed member.
-          const int64_t next = k / r.record_every + 1;
-          store(next, sat);
-          r.n_done[i] = next + 1;
-        }
-        break;
-      }
-      q.swap(q_next);
-      v.swap(v_next);
+// Member i through the chunk (or its failure).
+void run_member(const Chunk &c, int64_t i, Member &m, const Dynamics &law_dyn,
+                const PlantSpec &plant, double dt, Scratch &s) {
+  const int nq = plant.dyn->nq(), nv = plant.dyn->nv();
+  s.q = MapVec(c.q + i * nq, nq);
+  s.v = MapVec(c.v + i * nv, nv);
+  std::fill(s.sat.begin(), s.sat.end(), 0);
+  const double h = dt / plant.substeps;
+  for (int64_t k = c.k0; k < c.k1; ++k) {
+    const int64_t row_c = k - c.k0;
+    const Clock clock{static_cast<double>(k) * dt, dt, row_c};
+    s.q_d = Eigen::Map<const Vec>(c.ref_q.at(row_c, i), nq);
+    s.v_d = Eigen::Map<const Vec>(c.ref_v.at(row_c, i), nv);
+    s.a_d = Eigen::Map<const Vec>(c.ref_a.at(row_c, i), nv);
+    // Sensors (the estimator is the identity): the law's state.
+    const Vec *xq = &s.q, *xv = &s.v;
+    if (!m.sensors.empty()) {
+      s.y.q = s.q;
+      s.y.v = s.v;
+      s.y.has_v = true;
+      for (auto &sensor : m.sensors) sensor->measure(law_dyn, clock, s.y);
+      xq = &s.y.q;
+      xv = &s.y.v;
     }
-    std::copy(q.data(), q.data() + nq, r.q + i * nq);
-    std::copy(v.data(), v.data() + nv, r.v + i * nv);
-    std::copy(z.data(), z.data() + nv, r.z + i * nv);
+    const LawInput in{*xq, *xv, s.q_d, s.v_d, s.a_d, clock.t, dt};
+    m.law->torque(s.law_data, in, s.tau);
+    if (k < c.n_steps) m.law->update(in);
+    for (auto &actuator : m.actuators) actuator->apply(clock, s.tau);
+    if (m.saturates) {
+      for (int j = 0; j < nv; ++j) {
+        const double lim = m.limit[j], x = s.tau[j];
+        s.sat[j] = std::abs(x) > lim;
+        s.tau[j] = saturate(x, -lim, lim);
+      }
+    }
+    const int64_t row = row_of(c, k);
+    if (row >= 0) store(c, row, i, s);
+    if (k == c.n_steps) break;
+    const Vec *applied = &s.tau;
+    if (!m.disturbances.empty()) {
+      s.d.setZero();
+      for (auto &disturbance : m.disturbances) disturbance->add(clock, s.d);
+      s.applied = s.tau + s.d;
+      applied = &s.applied;
+    }
+    bool definite = true;
+    s.q_next = s.q;
+    s.v_next = s.v;
+    for (int step = 0; step < plant.substeps; ++step)
+      definite &= s.integrator.step(*plant.dyn, s.plant_data, s.q_next,
+                                    s.v_next, *applied, h);
+    if (!(within(s.v_next, c.state_bound) &&
+          within(s.q_next, c.state_bound))) {
+      const bool inputs_finite = finite(s.q) && finite(s.v) && finite(*applied);
+      c.fail_code[i] = (!definite && inputs_finite) ? 2 : 1;
+      std::copy(s.q_next.data(), s.q_next.data() + nq, c.fail_q + i * nq);
+      std::copy(s.v_next.data(), s.v_next.data() + nv, c.fail_v + i * nv);
+      c.alive[i] = 0;
+      c.last_step[i] = k;
+      if (row >= 0) {
+        c.n_done[i] = row + 1;
+      } else {
+        // Its last good instant goes in the next row, which no later
+        // record instant writes for a failed member.
+        const int64_t next = k / c.record_every + 1;
+        store(c, next, i, s);
+        c.n_done[i] = next + 1;
+      }
+      break;
+    }
+    s.q.swap(s.q_next);
+    s.v.swap(s.v_next);
   }
-};
+  std::copy(s.q.data(), s.q.data() + nq, c.q + i * nq);
+  std::copy(s.v.data(), s.v.data() + nv, c.v + i * nv);
+}
 
 }  // namespace
 
-void run_members(const Rollout &r, int64_t i0, int64_t i1) {
-  Scratch scratch(r);
-  for (int64_t i = i0; i < i1; ++i) {
-    if (!r.alive[i]) continue;
-    Member(r, i, scratch).run();
+Batch::Batch(const Dynamics &law_dyn, const PlantSpec &plant, double dt,
+             const std::vector<MemberSpec> &specs)
+    : law_dyn_(&law_dyn), plant_(plant), dt_(dt) {
+  const int nv = law_dyn.nv();
+  if (plant.dyn->nq() != law_dyn.nq() || plant.dyn->nv() != nv ||
+      plant.substeps < 1)
+    throw std::invalid_argument(
+        "the plant and the laws' robot differ in size, or substeps < 1");
+  members_.reserve(specs.size());
+  for (const auto &spec : specs) {
+    Member m;
+    m.law = make_law(spec.law, law_dyn, dt);
+    for (const auto &s : spec.sensors) {
+      m.sensors.push_back(make_stage(sensors(), "sensor", s, law_dyn, dt));
+      m.sensor_feed.push_back(s.feed);
+      m.sensor_row.push_back(s.row);
+    }
+    for (const auto &s : spec.actuators)
+      m.actuators.push_back(
+          make_stage(actuators(), "actuator", s, law_dyn, dt));
+    for (const auto &s : spec.disturbances)
+      m.disturbances.push_back(
+          make_stage(disturbances(), "disturbance", s, law_dyn, dt));
+    m.saturates = !spec.limit.empty();
+    if (m.saturates) {
+      if (spec.limit.size() != static_cast<size_t>(nv))
+        throw std::invalid_argument(
+            "a saturation's limit must have shape (nv,)");
+      m.limit = Eigen::Map<const Vec>(spec.limit.data(), nv);
+    }
+    members_.push_back(std::move(m));
   }
 }
 
-void run(const Rollout &r, int64_t n_members, int n_threads) {
+void Batch::run_members(const Chunk &c, int64_t i0, int64_t i1) {
+  Scratch scratch(*law_dyn_, plant_);
+  for (int64_t i = i0; i < i1; ++i) {
+    if (!c.alive[i]) continue;
+    run_member(c, i, members_[i], *law_dyn_, plant_, dt_, scratch);
+  }
+}
+
+void Batch::run(const Chunk &c, int n_threads) {
+  const int64_t n_members = size();
+  // This chunk's draws, for the stages that read them.
+  for (auto &m : members_)
+    for (size_t s = 0; s < m.sensors.size(); ++s) {
+      const int f = m.sensor_feed[s];
+      if (f < 0) continue;
+      if (f >= static_cast<int>(c.feeds.size()))
+        throw std::invalid_argument("run_chunk: a stage's draws are missing");
+      const Feed &feed = c.feeds[f];
+      m.sensors[s]->bind(
+          {feed.p + m.sensor_row[s] * feed.width, feed.members * feed.width});
+    }
   n_threads = static_cast<int>(std::max<int64_t>(
       1, std::min<int64_t>(n_threads, n_members)));
   if (n_threads == 1) {
-    run_members(r, 0, n_members);
+    run_members(c, 0, n_members);
     return;
   }
   // Members are handed out one at a time: a thread whose core is busy
   // with other work takes fewer, instead of holding the others up at the
   // end of the chunk (a static split waits for its slowest half).
   std::atomic<int64_t> next{0};
-  auto worker = [&r, &next, n_members] {
-    Scratch scratch(r);
+  auto worker = [this, &c, &next, n_members] {
+    Scratch scratch(*law_dyn_, plant_);
     for (int64_t i = next++; i < n_members; i = next++)
-      if (r.alive[i]) Member(r, i, scratch).run();
+      if (c.alive[i])
+        run_member(c, i, members_[i], *law_dyn_, plant_, dt_, scratch);
   };
   std::vector<std::thread> threads;
   threads.reserve(n_threads - 1);

@@ -1,29 +1,40 @@
 // The sampled-data loop of finite_time_ctrl._loop.run_loop, in C++.
 //
-// At each control instant t_k the law reads the member's state and
-// reference; its torque, clipped to the effort limits if asked, is held
-// over [t_k, t_k+1) while the plant takes `substeps` steps of its
-// integrator (finite_time_ctrl.integrators: RK4, Midpoint or
-// SemiImplicitEuler). A member whose state leaves
-// STATE_BOUND (or stops being finite) stops there. Every member runs on
-// its own: a batch is split across threads, each with its own
-// pinocchio::Data.
+// At each control instant t_k a member's sensors measure its state, its
+// law computes the torque from the measurement and the reference, its
+// actuators pass it on, clipped to its effort limits if it saturates; the
+// torque plus the member's disturbances is held over [t_k, t_k+1) while
+// the plant takes `substeps` steps (finite_time_ctrl.integrators' RK4,
+// Midpoint or SemiImplicitEuler, or the exponential RK4 of stiff
+// dissipation). A member whose state leaves STATE_BOUND (or stops being
+// finite) stops there. Every member runs on its own: a batch is split
+// across threads, each with its own pinocchio::Data.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
-#include "integrator.hpp"
 #include "laws.hpp"
+#include "stages.hpp"
 
 namespace ftc {
 
-// The laws of a batch: each member's table entry and its gains, read by
-// the names the entry lists.
-struct Members {
-  std::vector<const LawEntry *> entry;  // (N,)
-  std::vector<double> gains;            // every member's gains, packed
-  std::vector<size_t> offset;           // where member i's gains start
+// One stage of a member as Python described it: its twin by name, its
+// parameters by name, and where its draws are (the index of the chunk's
+// draws array of its group, and the member's row in it), or feed -1.
+struct StageSpec {
+  std::string name;
+  Parameters params;
+  int feed = -1;
+  int64_t row = 0;
+};
+
+// One member as Python described it.
+struct MemberSpec {
+  LawSpec law;
+  std::vector<StageSpec> sensors, actuators, disturbances;
+  std::vector<double> limit;  // the final saturation's, or empty: none
 };
 
 // A strided view of a (rows, members, size) float64 array.
@@ -35,20 +46,22 @@ struct Block {
   }
 };
 
-struct Rollout {
-  // What is simulated.
-  const Dynamics *law_dyn;    // the controller's model
-  const Dynamics *plant_dyn;  // the plant's
-  const Members *members;     // each member's law and gains
-  // Where each member is, advanced in place: (N, nq), (N, nv), (N, nv).
-  double *q, *v, *z;
+// A chunk's draws of one group's stage: (k1 - k0, members of the group,
+// width), C-contiguous.
+struct Feed {
+  const double *p = nullptr;
+  int64_t members = 0, width = 0;
+};
+
+// One chunk of control instants k0 <= k < k1: the members' states
+// (advanced in place), the reference, the draws and the record.
+struct Chunk {
+  // Where each member is: (N, nq), (N, nv).
+  double *q, *v;
   // The reference of instants k0 <= k < k1, (k1 - k0, N or 1, .).
   Block ref_q, ref_v, ref_a;
+  std::vector<Feed> feeds;
   int64_t k0, k1, n_steps;
-  double dt;
-  int substeps;
-  Method method;
-  const double *limit;  // (nv,) or nullptr: no saturation
   double state_bound;
   // The record: rows of instants 0, K, 2K, ... and n_steps.
   int64_t record_every;
@@ -64,10 +77,40 @@ struct Rollout {
   double *fail_q, *fail_v;
 };
 
-// Run members [i0, i1) from k0 to k1 (or their failure).
-void run_members(const Rollout &r, int64_t i0, int64_t i1);
+// A member's twins and their state, kept from chunk to chunk.
+struct Member {
+  std::unique_ptr<LawTwin> law;
+  std::vector<std::unique_ptr<SensorTwin>> sensors;
+  std::vector<int> sensor_feed;
+  std::vector<int64_t> sensor_row;
+  std::vector<std::unique_ptr<ActuatorTwin>> actuators;
+  std::vector<std::unique_ptr<DisturbanceTwin>> disturbances;
+  Vec limit;
+  bool saturates = false;
+};
 
-// Run every member on n_threads threads (the caller holds no GIL).
-void run(const Rollout &r, int64_t n_members, int n_threads);
+// A rollout's members on one plant, at one period, laws on one robot.
+class Batch {
+ public:
+  // std::invalid_argument names a stage or parameter the engine lacks.
+  Batch(const Dynamics &law_dyn, const PlantSpec &plant, double dt,
+        const std::vector<MemberSpec> &specs);
+
+  // Run every member through the chunk on n_threads threads (the caller
+  // holds no GIL).
+  void run(const Chunk &c, int n_threads);
+
+  int64_t size() const { return static_cast<int64_t>(members_.size()); }
+  const Dynamics &law_dynamics() const { return *law_dyn_; }
+  const PlantSpec &plant() const { return plant_; }
+
+ private:
+  void run_members(const Chunk &c, int64_t i0, int64_t i1);
+
+  const Dynamics *law_dyn_;
+  PlantSpec plant_;
+  double dt_;
+  std::vector<Member> members_;
+};
 
 }  // namespace ftc

@@ -3,21 +3,29 @@
 A rollout runs on the engine when the engine has a twin of every stage:
 the plant is a :class:`~finite_time_ctrl.plants.PinocchioPlant` whose
 integrator's class declares a name the engine has (RK4, midpoint,
-semi-implicit Euler) and takes explicit steps (not the exponential RK4 of
-stiff damping,
-:meth:`~finite_time_ctrl.plants.PinocchioPlant.steps_exponentially`);
-every member's pipeline measures exactly, estimates nothing, has no
-actuator stage but a final saturation (the same for all); every law's
-class itself declares an ``engine_name`` the engine has (a subclass that
-may change the law does not inherit it), on one nominal robot; no
-disturbance acts. Anything else runs on NumPy, and the reason is kept.
+semi-implicit Euler; the exponential RK4 of stiff dissipation is the
+plant's own); every stage of every member's pipeline (sensors, estimator,
+law, actuators, final saturation) and every disturbance is of a class
+that itself declares an ``engine_name`` in the engine's tables (a
+subclass that may change the stage does not inherit it; a chain whose
+step is the chain's own is opened into its stages); the laws are on one
+nominal robot, and every stage on it or on a robot whose joints are
+plain coordinates. Anything else runs on NumPy, and the reason is kept.
+
+Each twin reads its parameters by the names its table entry lists
+(:func:`finite_time_ctrl.engine.parameters`): there are no codes and no
+positions. A stage that draws random numbers (:class:`~finite_time_ctrl.
+sensors.Noise`) draws them here, in NumPy, a chunk at a time, by its own
+``draws``, for the very members that share its state in the NumPy loop
+(:func:`finite_time_ctrl._groups.pipeline_groups`): both paths see the
+same samples.
 
 The engine runs :func:`finite_time_ctrl._loop.run_loop`'s loop in C++,
 one chunk of control periods per call (at most
 :data:`~finite_time_ctrl._loop.CHUNK`, and :data:`ROBOT_STEPS_PER_CALL`
-over the members): Python samples the reference for the chunk, the engine
-runs every member through it (in parallel threads without the GIL) and
-writes the record. It returns the same
+over the members): Python samples the reference and the draws for the
+chunk, the engine runs every member through it (in parallel threads
+without the GIL) and writes the record. It returns the same
 :class:`~finite_time_ctrl._loop.LoopResult`.
 """
 
@@ -25,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._groups import pipeline_groups
 from ._loop import (
     CHUNK,
     STATE_BOUND,
@@ -33,15 +42,26 @@ from ._loop import (
     divergence_message,
     record_steps,
 )
-from .engine import core, dynamics, law_gains, mode, why_unavailable
+from .actuators import ActuatorChain
+from .disturbances import DisturbanceSum
+from .engine import core, dynamics, mode, parameters, why_unavailable
 from .exceptions import SettingError
 from .plants.pinocchio_plant import PinocchioPlant
+from .sensors import SensorChain
 
 _NOT_PD = "the plant's mass matrix stopped being positive definite"
 #: Robot-steps per call of the engine (about a second of one core on a
 #: 7-DOF arm): Python regains control between calls, so Ctrl-C and
 #: SIGTERM stop a long batch within about a second.
 ROBOT_STEPS_PER_CALL = 100_000
+#: The chain of each stage kind and its step: a chain whose class keeps
+#: that step is opened into its stages (SensorChain and Encoders,
+#: ActuatorChain, DisturbanceSum).
+_CHAINS = {
+    "sensor": (SensorChain, "measure"),
+    "actuator": (ActuatorChain, "apply"),
+    "disturbance": (DisturbanceSum, "torque"),
+}
 
 
 def integrator_name(integrator) -> str | None:
@@ -53,55 +73,126 @@ def integrator_name(integrator) -> str | None:
     return type(integrator).__dict__.get("name")
 
 
+def parts(stage, kind: str) -> list:
+    """Return the stages ``stage`` runs, in order, chains opened.
+
+    A chain (:data:`_CHAINS`) whose class does not override its step is
+    the sequence of its stages; anything else is itself. None: no stage.
+
+    Args:
+        stage: A stage of the kind, or None.
+        kind: ``"sensor"``, ``"actuator"`` or ``"disturbance"``.
+    """
+    if stage is None:
+        return []
+    chain, step = _CHAINS[kind]
+    if isinstance(stage, chain) and getattr(type(stage), step) is getattr(
+        chain, step
+    ):
+        return [s for part in stage.stages for s in parts(part, kind)]
+    return [stage]
+
+
 def why_not(plant, pipelines, disturbances, dt) -> str | None:
     """Return why the engine cannot run this rollout at period ``dt``.
 
     Returns:
         The reason, or None if the engine can run it.
     """
-    if type(plant) is not PinocchioPlant:
-        return f"the plant is a {type(plant).__name__}, not a PinocchioPlant"
-    if core() is None:
-        return f"the engine is not available: {why_unavailable()}"
-    name = integrator_name(plant.integrator)
-    if name not in core().integrator_names():
-        return (
-            f"the plant integrates with {plant.integrator!r}; the engine "
-            f"has {', '.join(core().integrator_names())}"
-        )
-    if plant.steps_exponentially(dt):
-        return (
-            "the plant integrates its stiff damping and friction with "
-            "exponential RK4 (dissipation="
-            f"{plant.dissipation!r}); the engine has the explicit steps"
-        )
-    if any(d is not None for d in disturbances):
-        return "a disturbance acts in the plant; the engine has none yet"
-    laws = core().law_table()
+    reason = _plant_reason(plant, "the plant")
+    if reason is not None:
+        return reason
     robot = pipelines[0].law.robot
-    limits = set()
     for p in {id(p): p for p in pipelines}.values():
-        for stage in (p.sensor, p.estimator):
-            if not stage.is_identity:
-                return (
-                    f"the {stage.stage_kind} {type(stage).__name__} has no "
-                    f"twin in the engine"
-                )
-        if p.actuator is not None:
-            return (
-                f"the actuator {type(p.actuator).__name__} has no twin in "
-                f"the engine"
-            )
-        name = type(p.law).__dict__.get("engine_name")
-        if name not in laws:
-            return f"{type(p.law).__name__} has no C++ twin in the engine"
         if p.law.robot is not robot:
             return "the members' laws are built on different robots"
-        limits.add(
-            None if p.saturation is None else p.saturation.limit.tobytes()
+        for kind, stage in (
+            ("sensor", p.sensor),
+            ("actuator", p.actuator),
+            ("actuator", p.saturation),
+        ):
+            for part in parts(stage, kind):
+                reason = _stage_reason(part, kind, robot)
+                if reason is not None:
+                    return reason
+        if not p.estimator.is_identity:
+            return (
+                f"the estimator {type(p.estimator).__name__} has no twin in "
+                f"the engine"
+            )
+        reason = _law_reason(p.law)
+        if reason is not None:
+            return reason
+    for d in {id(d): d for d in disturbances if d is not None}.values():
+        for part in parts(d, "disturbance"):
+            reason = _stage_reason(part, "disturbance", robot)
+            if reason is not None:
+                return reason
+    return None
+
+
+def _plant_reason(plant, what) -> str | None:
+    """Why the engine has no twin of a plant, or None."""
+    if type(plant) is not PinocchioPlant:
+        return f"{what} is a {type(plant).__name__}, not a PinocchioPlant"
+    if core() is None:
+        return f"the engine is not available: {why_unavailable()}"
+    names = core().integrator_names()
+    if integrator_name(plant.integrator) not in names:
+        return (
+            f"{what} integrates with {plant.integrator!r}; the engine has "
+            f"{', '.join(n for n in names if n != 'exponential_rk4')}"
         )
-    if len(limits) > 1:
-        return "the members do not share one saturation"
+    return None
+
+
+def _stage_reason(stage, kind, robot) -> str | None:
+    """Why the engine has no twin of a (non-chain) stage, or None."""
+    if stage.is_identity:
+        return None
+    name = type(stage).__dict__.get("engine_name")
+    entry = core().stage_table()[kind].get(name)
+    if entry is None:
+        return f"the {kind} {type(stage).__name__} has no twin in the engine"
+    if stage.robot is not robot and not (
+        stage.robot.is_euclidean and robot.is_euclidean
+    ):
+        # The twins move configurations with the law's robot: the same
+        # arithmetic wherever configurations are plain coordinates.
+        return (
+            f"the {kind} {type(stage).__name__} is built on a robot other "
+            f"than the law's, with joints on a manifold"
+        )
+    if entry["draws_per_joint"] and not callable(
+        getattr(stage, "draws", None)
+    ):
+        return f"the {kind} {type(stage).__name__} has no draws to give"
+    return None
+
+
+def _law_reason(law) -> str | None:
+    """Why the engine has no twin of a law (or of what it builds on)."""
+    laws = core().law_table()
+    name = type(law).__dict__.get("engine_name")
+    if name not in laws:
+        return f"{type(law).__name__} has no C++ twin in the engine"
+    for pname, kind, _ in laws[name]["parameters"]:
+        value = getattr(law, pname)
+        if kind == "law":
+            reason = _law_reason(value)
+            if reason is not None:
+                return reason
+            if not laws[type(value).engine_name]["computed_torque"]:
+                return (
+                    f"{type(law).__name__} wraps {type(value).__name__}, "
+                    f"whose twin is not a computed-torque law"
+                )
+        elif kind == "plant":
+            reason = _plant_reason(
+                value, f"the model {type(law).__name__} predicts with"
+            )
+            if reason is not None:
+                return reason
     return None
 
 
@@ -116,7 +207,7 @@ def choose(plant, pipelines, disturbances, dt, engine="auto"):
         return None, "NumPy was asked for (engine='numpy' or FTC_ENGINE)"
     reason = why_not(plant, pipelines, disturbances, dt)
     if reason is None:
-        return Plan(plant, pipelines), None
+        return Plan(plant, pipelines, disturbances, dt), None
     if wanted == "cpp":
         raise SettingError(
             f"engine='cpp' cannot run this rollout: {reason}; use "
@@ -125,31 +216,100 @@ def choose(plant, pipelines, disturbances, dt, engine="auto"):
     return None, reason
 
 
+def plant_description(plant, dt) -> dict:
+    """Return a PinocchioPlant at period ``dt`` as the engine reads it.
+
+    Its dynamics, the name of the step a period takes (the integrator's,
+    or the exponential RK4 where it steps exponentially) and its substeps.
+    """
+    return {
+        "dynamics": dynamics(plant.robot),
+        "integrator": plant.step_name(dt),
+        "substeps": plant.substeps(dt),
+    }
+
+
 class Plan:
-    """A rollout the engine can run: the plant and each member's law."""
+    """A rollout the engine can run: every member's twins, built once.
+
+    Raises:
+        ValueError: If the engine refuses a stage's parameters (naming the
+            stage and the parameter).
+    """
 
     #: The name ``Rollout.engine`` records.
     name = "cpp"
 
-    def __init__(self, plant, pipelines):
-        """Translate the plant and the members' laws for the engine."""
+    def __init__(self, plant, pipelines, disturbances, dt):
+        """Describe each member's stages to the engine (see the class)."""
+        robot = pipelines[0].law.robot
+        nv = robot.nv
+        laws, stages = core().law_table(), core().stage_table()
+        described: dict[int, dict] = {}  # one description per law object
+
+        def nested(kind, value):
+            if kind == "plant":
+                return plant_description(value, dt)
+            return law(value)
+
+        def law(c):
+            if id(c) not in described:
+                name = type(c).__dict__["engine_name"]
+                described[id(c)] = {
+                    "name": name,
+                    "parameters": parameters(
+                        c, laws[name]["parameters"], nv, nested
+                    ),
+                }
+            return described[id(c)]
+
+        def stage(s, kind):
+            name = type(s).__dict__["engine_name"]
+            spec = stages[kind][name]
+            return {
+                "name": name,
+                "parameters": parameters(s, spec["parameters"], nv),
+            }
+
+        #: One entry per stage and group that draws: [stage, its state].
+        self.feeds = []
+        members = [None] * len(pipelines)
+        for group in pipeline_groups(pipelines):
+            rows = range(len(pipelines)) if group.rows is None else group.rows
+            sensors = []
+            for s in parts(group.item.sensor, "sensor"):
+                if s.is_identity:
+                    continue
+                described_s = stage(s, "sensor")
+                feed = None
+                if stages["sensor"][described_s["name"]]["draws_per_joint"]:
+                    feed = len(self.feeds)
+                    self.feeds.append([s, s.init_state(len(rows))])
+                sensors.append((described_s, feed))
+            for r, i in enumerate(rows):
+                p = pipelines[int(i)]
+                members[int(i)] = {
+                    "law": law(p.law),
+                    "sensors": [
+                        d if f is None else {**d, "draws": (f, r)}
+                        for d, f in sensors
+                    ],
+                    "actuators": [
+                        stage(s, "actuator")
+                        for s in parts(p.actuator, "actuator")
+                    ],
+                    "saturation": None
+                    if p.saturation is None
+                    else np.ascontiguousarray(p.saturation.limit, float),
+                    "disturbances": [
+                        stage(s, "disturbance")
+                        for s in parts(disturbances[int(i)], "disturbance")
+                    ],
+                }
         self.plant = plant
-        self.integrator = integrator_name(plant.integrator)
-        laws = [p.law for p in pipelines]
-        self.law_dynamics = dynamics(laws[0].robot)
-        self.plant_dynamics = dynamics(plant.robot)
-        by_id = {id(c): c for c in laws}
-        tables = {key: law_gains(c) for key, c in by_id.items()}  # once each
-        self.members = core().members(
-            self.plant_dynamics,
-            [type(c).engine_name for c in laws],
-            [tables[id(c)] for c in laws],
-        )
-        saturation = pipelines[0].saturation
-        self.limit = (
-            None
-            if saturation is None
-            else np.ascontiguousarray(saturation.limit, float)
+        self.saturate = any(p.saturation is not None for p in pipelines)
+        self.batch = core().Batch(
+            dynamics(robot), plant_description(plant, dt), dt, members
         )
 
     def run(
@@ -166,46 +326,40 @@ class Plan:
         """Run the loop on the engine; return a LoopResult."""
         n, nq = q0.shape
         nv = v0.shape[1]
-        limit = self.limit
         steps = record_steps(n_steps, record_every)
         rows = len(steps)
         Q, V, TAU, REF, SAT = allocate_record(
-            rows, n, nq, nv, limit is not None, member_major=True
+            rows, n, nq, nv, self.saturate, member_major=True
         )
         q = np.array(q0, dtype=float, order="C")
         v = np.array(v0, dtype=float, order="C")
-        z = np.zeros((n, nv))
         alive = np.ones(n, dtype=np.uint8)
         n_done = np.full(n, rows, dtype=np.int64)
         last_step = np.full(n, n_steps, dtype=np.int64)
         fail_code = np.zeros(n, dtype=np.int8)
         fail_q = np.zeros((n, nq))
         fail_v = np.zeros((n, nv))
-        substeps = self.plant.substeps(dt)
-        run_chunk = core().run_chunk
+        run_chunk = self.batch.run_chunk
         chunk = max(16, min(CHUNK, ROBOT_STEPS_PER_CALL // n))
         for k0 in range(0, n_steps + 1, chunk):
             k1 = min(k0 + chunk, n_steps + 1)
             ref_q, ref_v, ref_a = (
                 np.ascontiguousarray(r) for r in reference(k0, k1, True)
             )
+            draws = []
+            for feed in self.feeds:
+                z, feed[1] = feed[0].draws(feed[1], k1 - k0)
+                draws.append(np.ascontiguousarray(z))
             run_chunk(
-                self.law_dynamics,
-                self.plant_dynamics,
-                self.members,
                 q,
                 v,
-                z,
                 ref_q,
                 ref_v,
                 ref_a,
+                draws,
                 k0,
                 k1,
                 n_steps,
-                dt,
-                substeps,
-                self.integrator,
-                limit,
                 STATE_BOUND,
                 record_every,
                 Q,

@@ -30,7 +30,10 @@ from the simulator. Here, without the diagram machinery:
    its constructor; one whose constants depend on :math:`T` derives them
    from the ``dt`` it is run at.
 4. :attr:`parameter_names` lists the parameters (attributes) that ``repr``
-   and :meth:`describe` show and the compiled engine reads by name.
+   and :meth:`describe` show. :attr:`engine_name` names the stage's C++
+   twin in the compiled engine (:mod:`finite_time_ctrl.engine`), whose
+   table lists the attributes it reads, by name; the class itself must
+   declare it, so a subclass that may change the stage runs on NumPy.
 5. A class that sets :attr:`cli_name` is registered under its kind
    (:mod:`~finite_time_ctrl.registry`) when it is defined, and offered by
    name by the command line, study specs and ``ftc compare`` scenarios.
@@ -104,6 +107,8 @@ class Stage(Immutable):
     #: True for a stage that passes its input through unchanged (the
     #: default sensor and estimator): the loop then skips it.
     is_identity: ClassVar[bool] = False
+    #: The name of the stage's C++ twin in the engine, or None.
+    engine_name: ClassVar[str | None] = None
 
     def __init_subclass__(cls, **kwargs):
         """Register a class that declares a ``cli_name`` under its kind."""

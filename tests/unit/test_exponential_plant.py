@@ -181,7 +181,12 @@ def test_a_batch_member_steps_as_it_does_alone(paper_arm, rng):
 def test_a_mass_matrix_that_stops_being_positive_definite_is_named(
     paper_arm, monkeypatch
 ):
-    """The exponential step factors M(q): its failure has its message."""
+    """The exponential step factors M(q): its failure has its message.
+
+    On NumPy, whose pin.crba is replaced here; the engine's twin meets a
+    mass matrix that is not positive definite in
+    tests/unit/engine/test_stage_agreement.py.
+    """
     paper_arm.damping = [500.0, 500.0]  # [N m s/rad]
     assert ftc.PinocchioPlant(paper_arm).steps_exponentially(1e-3)
     ctrl = paper_controllers(paper_arm)["IDC"]
@@ -202,6 +207,7 @@ def test_a_mass_matrix_that_stops_being_positive_definite_is_named(
         t_final=0.05,
         dt=1e-3,
         throw=False,
+        engine="numpy",
     )
     assert ro.status == -1
     assert "mass matrix stopped being positive definite" in ro.message

@@ -175,11 +175,11 @@ def test_noise_is_reproducible_from_its_seed(paper_arm):
 def test_a_stage_never_changes_the_state_it_is_given(paper_arm, rng):
     sensor = Noise(paper_arm, q_noise=1e-3, v_noise=1e-2, seed=3)
     s0 = sensor.init_state(2)
-    kept = dict(s0["state"])
+    kept = dict(s0.generator["state"])
     q, v = rng.uniform(-1, 1, (2, 2, 2))
     (q1, _), s1 = sensor.measure(q, v, s0, t=0.0, dt=DT)
     (q2, _), _ = sensor.measure(q, v, s0, t=0.0, dt=DT)
-    assert s0["state"] == kept  # the generator state given is untouched
+    assert s0.generator["state"] == kept  # the generator state is untouched
     np.testing.assert_array_equal(q1, q2)  # the same state, the same draw
     (q3, _), _ = sensor.measure(q, v, s1, t=DT, dt=DT)
     assert not np.array_equal(q1, q3)

@@ -27,6 +27,8 @@ class Saturation(Actuator):
     """
 
     cli_name = "saturation"
+    #: Its C++ twin in the engine (src/engine/actuators.cpp).
+    engine_name = "saturation"
     parameter_names = ("limit",)
 
     def __init__(self, robot, limit=None):

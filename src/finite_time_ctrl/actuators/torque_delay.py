@@ -25,6 +25,8 @@ class TorqueDelay(Actuator):
     """
 
     cli_name = "torque_delay"
+    #: Its C++ twin in the engine (src/engine/actuators.cpp).
+    engine_name = "torque_delay"
     parameter_names = ("periods",)
 
     def __init__(self, robot, periods):

@@ -26,6 +26,8 @@ class TorqueRateLimit(Actuator):
     """
 
     cli_name = "torque_rate_limit"
+    #: Its C++ twin in the engine (src/engine/actuators.cpp).
+    engine_name = "torque_rate_limit"
     parameter_names = ("rate",)
 
     def __init__(self, robot, rate):

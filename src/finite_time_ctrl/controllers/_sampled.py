@@ -87,8 +87,10 @@ class SampledData:
     compensates_disturbance = False
 
     def _init_sampled(self):
-        # The nominal robot stepped as the plant is: the law's prediction.
-        self._plant = PinocchioPlant(self.robot)
+        #: The nominal robot stepped as the plant is (a
+        #: :class:`~finite_time_ctrl.plants.PinocchioPlant` with its
+        #: defaults): the model the law predicts each period with.
+        self.prediction_plant = PinocchioPlant(self.robot)
 
     # -- the law's state ----------------------------------------------
     def init_state(self, n):
@@ -215,7 +217,7 @@ class SampledData:
         u = a_d + 0.5 * T * jerk + (de_star - (de - off_now)) / T
         for _ in range(MAX_NEWTON):
             tau = self.robot.inverse_dynamics(q, v, u)
-            q1, v1 = self._plant.step(q, v, tau, T)
+            q1, v1 = self.prediction_plant.step(q, v, tau, T)
             e1, de1 = self.errors(q1, v1, q_d1, v_d1)
             r = y_star - (e1 + 0.5 * T * de1)
             if np.all(np.abs(r) <= tol):

@@ -50,6 +50,8 @@ class ImplicitCTSM(SampledData, CTSM):
     """
 
     cli_name = "ictsm"
+    #: Its C++ twin in the engine (src/engine/sampled.cpp).
+    engine_name = "implicit_ctsm"
     label = "I-CTSM"
     gain_help = (
         "as ctsm; implicit sampled-data, held over the loop's period "

@@ -76,6 +76,9 @@ class SampledDampingCompensation(Controller):
 
     parameter_names = ("inner",)
     compensates_disturbance = True
+    #: Its C++ twin in the engine (src/engine/sampled.cpp), which reads
+    #: the twin of the wrapped law.
+    engine_name = "sampled_damping"
 
     def __init__(self, inner):
         """Check the compensated law (see the class docstring)."""

@@ -49,6 +49,8 @@ class SampledFIDC(SampledData, FIDC):
     """
 
     cli_name = "sfidc"
+    #: Its C++ twin in the engine (src/engine/sampled.cpp).
+    engine_name = "sampled_fidc"
     label = "SD-FIDC"
     gain_help = (
         "as fidc; sampled-data, held over the loop's period (exact model "

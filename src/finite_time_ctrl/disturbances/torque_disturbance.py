@@ -67,6 +67,8 @@ class TorqueDisturbance(Disturbance):
     """
 
     cli_name = "torque"
+    #: Its C++ twin in the engine (src/engine/disturbances.cpp).
+    engine_name = "torque"
 
     def __init__(
         self,
@@ -118,7 +120,10 @@ class TorqueDisturbance(Disturbance):
         phases = 2.0 * math.pi * rng.random(shape)
         for a in (freqs, phases):
             a.flags.writeable = False
-        self._freqs, self._phases = freqs, phases
+        #: The random multisine's f_i [Hz] and phi_i [rad], (M, nv) each,
+        #: drawn from ``seed`` (drawn for every kind; read by "random").
+        self.multisine_frequencies = freqs
+        self.multisine_phases = phases
 
     @property
     def parameter_names(self):
@@ -159,7 +164,10 @@ class TorqueDisturbance(Disturbance):
             if self.every is not None and s >= 0:
                 s -= self.every * math.floor(s / self.every)
             return self._scale * float(0 <= s < self.width)
-        arg = 2.0 * math.pi * self._freqs * t + self._phases
+        arg = (
+            2.0 * math.pi * self.multisine_frequencies * t
+            + self.multisine_phases
+        )
         return (
             self._scale
             * math.sqrt(2.0 / self.components)

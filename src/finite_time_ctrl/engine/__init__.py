@@ -2,12 +2,17 @@
 
 ``pip install .`` compiles ``finite_time_ctrl.engine._core`` (C++, against
 the C++ library of the exact ``pin`` wheel installed). It runs a whole
-rollout of the built-in laws (FIDC, IDC, CTSM, CFPD+, PID) on a
+rollout of the built-in stages (every law, sensor, actuator and
+disturbance the library ships) on a
 :class:`~finite_time_ctrl.plants.PinocchioPlant` with a built-in
-integrator (RK4, midpoint, semi-implicit Euler), with no Python call per
-step, and a batch in parallel threads that release the GIL. The
-NumPy laws and loop stay the readable reference: the engine is their twin,
-held to them to 1e-12 by ``tests/unit/engine``.
+integrator (RK4, midpoint, semi-implicit Euler, and the exponential RK4
+of stiff dissipation), with no Python call per step, and a batch in
+parallel threads that release the GIL. The NumPy stages and loop stay the
+readable reference: the engine is their twin, held to them by
+``tests/unit/engine`` under the agreement contract of
+``docs/performance.md``. Each twin is found by the name its Python class
+declares (``engine_name``) in the engine's tables (``law_table()``,
+``stage_table()``), which list the parameters it reads by name.
 
 :func:`~finite_time_ctrl.simulate` and ``simulate_batch`` use it whenever
 every part of the rollout is one it knows, and NumPy otherwise (a user's
@@ -147,20 +152,41 @@ def dynamics(robot):
     return handle
 
 
-def law_gains(controller) -> dict:
-    """Return the gains the engine's twin of a law reads, by name.
+def parameters(stage, specs, nv: int, nested=None) -> dict:
+    """Return what an engine twin reads of a stage, by name.
 
-    The engine's own table (``law_table()``) lists the names; each gain is
-    given as a float64 vector (nv,) (a scalar gain broadcast).
+    The engine's table entry of the twin lists its parameters as ``(name,
+    kind, optional)``; each is the stage's attribute of that name, given
+    by kind: ``"joint"`` a float64 vector (nv,) (a scalar broadcast),
+    ``"scalar"`` one float, ``"numbers"`` a flat float64 vector, ``"word"``
+    a string; ``"law"`` and ``"plant"`` are described by ``nested(kind,
+    value)``. An optional parameter that is None is left out.
+
+    Args:
+        stage: The law or stage.
+        specs: The entry's parameters, ``[(name, kind, optional), ...]``.
+        nv: The robot's velocity size.
+        nested: ``nested(kind, value)`` describes a law or a plant.
     """
-    nv = controller.robot.nv
-    names = core().law_table()[type(controller).engine_name]
-    return {
-        name: np.ascontiguousarray(
-            np.broadcast_to(np.asarray(getattr(controller, name), float), nv)
-        )
-        for name in names
-    }
+    out = {}
+    for name, kind, optional in specs:
+        value = getattr(stage, name)
+        if value is None and optional:
+            continue
+        if kind == "joint":
+            value = np.ascontiguousarray(
+                np.broadcast_to(np.asarray(value, float), nv)
+            )
+        elif kind == "scalar":
+            value = np.array([float(value)])
+        elif kind == "numbers":
+            value = np.ascontiguousarray(np.asarray(value, float).ravel())
+        elif kind == "word":
+            value = str(value)
+        else:
+            value = nested(kind, value)
+        out[name] = value
+    return out
 
 
 def single_state(controller):
@@ -169,16 +195,19 @@ def single_state(controller):
     Returns:
         ``(revision, into)``: the revision of the law's robot it was built
         at, and ``into(q, v, q_d, v_d, a_d, state, out) -> bool``, or None
-        where the NumPy law runs (no twin, the engine unavailable, or
-        ``FTC_ENGINE=numpy``).
+        where the NumPy law runs (no twin with a one-state call: a
+        sampled-data law needs the loop's period; the engine unavailable,
+        or ``FTC_ENGINE=numpy``).
     """
     robot = controller.robot
     name = type(controller).__dict__.get("engine_name")
     if name is None or mode() == "numpy" or core() is None:
         return robot.revision, None
-    if name not in core().law_table():
+    entry = core().law_table().get(name)
+    if entry is None or not entry["one_state"]:
         return robot.revision, None
-    law = core().Law(dynamics(robot), name, law_gains(controller))
+    given = parameters(controller, entry["parameters"], robot.nv)
+    law = core().Law(dynamics(robot), name, given)
     return robot.revision, law.into
 
 
@@ -188,8 +217,8 @@ __all__ = [
     "available",
     "core",
     "dynamics",
-    "law_gains",
     "mode",
+    "parameters",
     "single_state",
     "why_unavailable",
 ]

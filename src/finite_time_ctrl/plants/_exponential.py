@@ -49,6 +49,10 @@ from __future__ import annotations
 
 from .._dissipation import linearisation, phis
 
+#: The name of the step's twin in the compiled engine
+#: (src/engine/exponential.cpp).
+NAME = "exponential_rk4"
+
 
 def exponential_rk4_step(robot, accel, move, q, v, tau, h):
     """Return (q, v) one exponential RK4 step ``h`` [s] later.

@@ -11,6 +11,7 @@ from .. import integrators
 from .._dissipation import linearisation
 from ..exceptions import SettingError
 from ..robot import Robot
+from ._exponential import NAME as EXPONENTIAL_RK4
 from ._exponential import exponential_rk4_step
 
 #: Most substeps a period may take; above it the plant refuses the period.
@@ -133,6 +134,19 @@ class PinocchioPlant:
             dt: The control period [s].
         """
         return self._exponential(dt / self.substeps(dt))
+
+    def step_name(self, dt: float) -> str:
+        """Return the name of the step a period ``dt`` takes.
+
+        ``"exponential_rk4"`` where it steps exponentially
+        (:meth:`steps_exponentially`), else the integrator's name.
+
+        Args:
+            dt: The control period [s].
+        """
+        if self.steps_exponentially(dt):
+            return EXPONENTIAL_RK4
+        return self.integrator.name
 
     def _exponential(self, h: float) -> bool:
         """Whether steps of ``h`` [s] are exponential, by the mode's rule."""

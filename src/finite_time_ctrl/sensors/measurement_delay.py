@@ -25,6 +25,8 @@ class MeasurementDelay(Sensor):
     """
 
     cli_name = "measurement_delay"
+    #: Its C++ twin in the engine (src/engine/sensors.cpp).
+    engine_name = "measurement_delay"
     parameter_names = ("periods",)
 
     def __init__(self, robot, periods):

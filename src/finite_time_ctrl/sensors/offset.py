@@ -23,6 +23,8 @@ class Offset(Sensor):
     """
 
     cli_name = "offset"
+    #: Its C++ twin in the engine (src/engine/sensors.cpp).
+    engine_name = "offset"
     parameter_names = ("offset",)
 
     def __init__(self, robot, offset):

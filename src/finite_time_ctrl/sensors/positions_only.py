@@ -17,6 +17,8 @@ class PositionsOnly(Sensor):
     """
 
     cli_name = "positions_only"
+    #: Its C++ twin in the engine (src/engine/sensors.cpp).
+    engine_name = "positions_only"
 
     def measure(self, q, v, state, *, t, dt):
         """Return the positions, no velocity."""

@@ -40,6 +40,8 @@ class Quantization(Sensor):
     """
 
     cli_name = "quantization"
+    #: Its C++ twin in the engine (src/engine/sensors.cpp).
+    engine_name = "quantization"
     parameter_names = ("step",)
 
     def __init__(self, robot, counts=None, *, step=None):

@@ -33,6 +33,8 @@ class VelocityFromPositions(Sensor):
     """
 
     cli_name = "velocity_from_positions"
+    #: Its C++ twin in the engine (src/engine/sensors.cpp).
+    engine_name = "velocity_from_positions"
     parameter_names = ("cutoff",)
 
     def __init__(self, robot, cutoff):

@@ -61,9 +61,9 @@ def assert_same(x, y):
 def explicit(robot, substeps=None, integrator="rk4"):
     """The plant with its dissipation in the integrator's explicit steps.
 
-    The engine takes those; stiff damping on the default plant is
-    integrated by exponential RK4, which runs on NumPy
-    (test_stiff_dissipation_runs_on_numpy).
+    The laws are compared here on the integrators' own steps; the
+    exponential RK4 of stiff damping, which the engine has too, is
+    compared in test_stage_agreement.py.
     """
     return ftc.PinocchioPlant(
         robot, substeps, integrator=integrator, dissipation="explicit"
@@ -349,33 +349,6 @@ def test_chunk_boundaries_do_not_show(robots):
     )
     for x, y in zip(cpp, numpy):
         assert_same(x, y)
-
-
-def test_stiff_dissipation_runs_on_numpy(robots):
-    """The default plant steps stiff damping exponentially: NumPy's."""
-    robot = robots["damped"]
-    q0 = start(robot)
-    plant = ftc.PinocchioPlant(robot)
-    assert plant.steps_exponentially(1e-3)
-    ro = ftc.simulate(
-        plant,
-        law("fidc", robot, q0),
-        Sinusoid(robot, amplitude=0.3, frequency=2.0),
-        q0,
-        t_final=0.01,
-        dt=1e-3,
-    )
-    assert ro.engine == "numpy"
-    with pytest.raises(ftc.SettingError, match="exponential RK4"):
-        ftc.simulate(
-            plant,
-            law("fidc", robot, q0),
-            Sinusoid(robot, amplitude=0.3, frequency=2.0),
-            q0,
-            t_final=0.01,
-            dt=1e-3,
-            engine="cpp",
-        )
 
 
 @pytest.mark.parametrize("name", ["cfpd", "fidc"])
