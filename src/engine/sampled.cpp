@@ -9,6 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <pinocchio/algorithm/crba.hpp>
+
 #include "dissipation.hpp"
 #include "laws.hpp"
 
@@ -26,17 +28,70 @@ double python_pow(double x, double n) {
 // numpy.maximum(x, y) (NaN propagates).
 double maximum(double x, double y) { return (x > y || x != x) ? x : y; }
 
+// The Taylor coefficients of Phi(x) = x / (1 - e^-x) = 1 / phi_1(-x),
+// b_0 = 1, b_1 = 1/2, b_k = B_k / k! (Bernoulli numbers), from
+// Phi(x) g(x) = 1 with g(x) = (1 - e^-x) / x = sum_j (-x)^j / (j + 1)!;
+// beta(x) = phi_2(-x) / phi_1(-x) = (Phi(x) - 1) / x has b_(k+1).
+struct PhiSeries {
+  static constexpr int kTerms = 40;
+  double b[kTerms + 1];
+  PhiSeries() {
+    long double g[kTerms + 1], fact = 1.0L, c[kTerms + 1];
+    for (int j = 0; j <= kTerms; ++j) {
+      fact *= (j + 1);
+      g[j] = ((j % 2) ? -1.0L : 1.0L) / fact;
+    }
+    c[0] = 1.0L;
+    for (int k = 1; k <= kTerms; ++k) {
+      long double sum = 0.0L;
+      for (int j = 1; j <= k; ++j) sum += g[j] * c[k - j];
+      c[k] = -sum;
+    }
+    for (int k = 0; k <= kTerms; ++k) b[k] = static_cast<double>(c[k]);
+  }
+};
+
+const PhiSeries kPhi;
+
+// Largest bound r >= T rho(A) for which the series are summed instead
+// of decomposing A: there the terms fall by r / (2 pi) < 0.08 each and
+// at most 16 of them are needed.
+constexpr double kSeriesRadius = 0.5;
+
+// Terms of the series of Phi for |T A| <= r: |b_k| <= 2 zeta(2) (2
+// pi)^-k, so the tail after K terms is below 3.3 (r / 2 pi)^(K+1) /
+// (1 - r / 2 pi); K makes it 2^-55 of the sum (whose first term is 1).
+int series_terms(double r) {
+  const double ratio = r / (2.0 * M_PI);
+  double tail = 3.3 * ratio / (1.0 - ratio);
+  int K = 0;
+  while (tail > 0x1p-55 && K < PhiSeries::kTerms - 1) {
+    tail *= ratio;
+    ++K;
+  }
+  return K;
+}
+
 // SampledDampingCompensation.batch_torques: tau = rnea(q, v, Phi u_c)
 // + D v + tau_f(v), Phi = phi_1(-T A)^-1, u_c the wrapped law's
 // acceleration at the velocity error shifted by T (beta(TA) - 1/2) q̈_d,
 // beta = phi_2 / phi_1, A = M^-1 D_eff linearised at the sample.
+//
+// The functions of T A are those of the reference: through the
+// decomposition of A (dissipation.hpp), as NumPy computes them, or, where
+// T trace(A) <= kSeriesRadius (mild damping: rho(A) <= trace(A), A being
+// similar to a positive semi-definite matrix), by their Taylor series in
+// T A applied to the vector (Horner's rule, each product by A two
+// triangular solves with M's Cholesky factor), summed to below the
+// rounding of either.
 class SampledDamping final : public LawTwin {
  public:
   SampledDamping(const LawSpec &spec, const Dynamics &dyn, double dt)
       : inner_(make_acceleration(spec.params.law("inner"), dyn.nv())),
         dyn_(dyn), T_(dt), lin_(dyn.nv()), p1_(dyn.nv()), p2_(dyn.nv()),
         e_(dyn.nv()), de_(dyn.nv()), u_(dyn.nv()), m_(dyn.nv()),
-        x_(dyn.nv()) {}
+        x_(dyn.nv()), d_(dyn.nv()), M_(dyn.nv(), dyn.nv()),
+        Linv_(dyn.nv(), dyn.nv()), llt_(dyn.nv()) {}
 
   void torque(Data &data, const LawInput &in, Vec &tau) override {
     dyn_.error(in.q, in.q_d, e_);
@@ -47,6 +102,15 @@ class SampledDamping final : public LawTwin {
       dyn_.inverse(data, in.q, in.v, u_, tau);
       return;
     }
+    if (small(data, in)) {
+      // shift = T (beta(TA) q̈_d - q̈_d / 2), added to the velocity error.
+      series(1, in.a_d, x_);
+      de_ = (de_.array() + T_ * (x_.array() - 0.5 * in.a_d.array())).matrix();
+      (*inner_)(e_, de_, in.a_d, u_);
+      series(0, u_, x_);  // Phi(TA) u_c
+      dyn_.inverse(data, in.q, in.v, x_, tau);
+      return;
+    }
     lin_.compute(dyn_, data, in.q, in.v);
     double p[3];
     for (int j = 0; j < p1_.size(); ++j) {
@@ -54,7 +118,6 @@ class SampledDamping final : public LawTwin {
       p1_[j] = p[1];
       p2_[j] = p[2];
     }
-    // shift = T (beta(TA) q̈_d - q̈_d / 2), added to the velocity error.
     lin_.modal(in.a_d, m_);
     m_ = ((p2_.array() / p1_.array()) * m_.array()).matrix();
     lin_.physical(m_, x_);
@@ -68,11 +131,46 @@ class SampledDamping final : public LawTwin {
   }
 
  private:
+  // Factor M(q), take D_eff(v) and bound T rho(A) by T trace(A) =
+  // T sum_j d_j (M^-1)_jj; true (and the terms to sum) if the series
+  // serve, false where M is not positive definite or A is stiff.
+  bool small(Data &data, const LawInput &in) {
+    pinocchio::crba(*dyn_.model, data, CRef(in.q),
+                    pinocchio::Convention::LOCAL);
+    M_ = data.M;
+    M_.triangularView<Eigen::StrictlyLower>() = M_.transpose();
+    llt_.compute(M_);
+    if (llt_.info() != Eigen::Success) return false;
+    slopes(dyn_, in.v, d_);
+    Linv_.setIdentity();
+    llt_.matrixL().solveInPlace(Linv_);
+    const double r =
+        T_ * (d_.array() * Linv_.colwise().squaredNorm().transpose().array())
+                 .sum();
+    if (!(r <= kSeriesRadius)) return false;
+    terms_ = series_terms(r);
+    return true;
+  }
+
+  // out = f(TA) x by Horner's rule, f = Phi (shift 0) or beta (shift 1):
+  // sum_k b_(k+shift) (TA)^k x.
+  void series(int shift, const Vec &x, Vec &out) {
+    out = kPhi.b[terms_ + shift] * x;
+    for (int k = terms_ - 1; k >= 0; --k) {
+      m_ = (d_.array() * out.array()).matrix();
+      llt_.solveInPlace(m_);  // A out = M^-1 D_eff out
+      out = kPhi.b[k + shift] * x + T_ * m_;
+    }
+  }
+
   std::unique_ptr<Acceleration> inner_;
   const Dynamics &dyn_;
   double T_;
   Linearisation lin_;
-  Vec p1_, p2_, e_, de_, u_, m_, x_;
+  Vec p1_, p2_, e_, de_, u_, m_, x_, d_;
+  Mat M_, Linv_;
+  Eigen::LLT<Mat> llt_;
+  int terms_ = 0;
 };
 
 // SampledData.batch_torques for one member (controllers/_sampled.py):

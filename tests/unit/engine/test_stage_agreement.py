@@ -430,12 +430,43 @@ def test_an_exponential_step_whose_mass_matrix_is_not_positive_definite(
 
 
 # -- laws that know their torque is held ----------------------------------
-@pytest.mark.parametrize("kind", ["z1", "mimic"])
-def test_the_damping_compensation_per_call_and_per_rollout(stiff, kind):
-    robot = stiff[kind]
+@pytest.fixture(scope="module")
+def mild():
+    """Arms with damping and friction mild at 1 ms (explicit plant steps).
+
+    There T trace(M^-1 D_eff) <= 0.5 and the engine's compensation sums
+    the Taylor series of its functions of T A instead of decomposing A
+    (src/engine/sampled.cpp): the same functions, another evaluation.
+    """
+    paper = ftc.load_robot("paper_2dof")
+    paper.damping = [3.0, 2.0]  # [N m s/rad]
+    paper.coulomb_friction = [0.3, 0.2]  # [N m]
+    ur5 = ftc.load_robot("ur5")
+    ur5.damping = np.linspace(0.1, 0.3, 6)  # [N m s/rad]
+    out = {"mimic": paper, "plain": ur5}
+    for robot in out.values():
+        assert not ftc.PinocchioPlant(robot).steps_exponentially(1e-3)
+    return out
+
+
+def series_bound(robot, q, v, dt):
+    """T trace(M^-1 D_eff), the bound on T rho(A) the engine tests."""
+    vs = robot.coulomb_velocity
+    d_eff = robot.damping + robot.coulomb_friction / vs / np.cosh(v / vs) ** 2
+    m_inv = np.diag(np.linalg.inv(robot.mass_matrix(q)))
+    return dt * float(np.sum(d_eff * m_inv))
+
+
+@pytest.mark.parametrize(
+    "kind", ["stiff-z1", "stiff-mimic", "mild-mimic", "mild-plain"]
+)
+def test_the_damping_compensation_per_call_and_per_rollout(stiff, mild, kind):
+    which, name = kind.split("-")
+    robot = (stiff if which == "stiff" else mild)[name]
     q0 = mid_start(robot)
-    traj = Quintic(robot, q0, q0 + 0.2, duration=0.2)
-    v0 = np.linspace(-0.3, 0.3, robot.nv)
+    traj = Quintic(robot, q0, offset=0.2, duration=0.2)
+    v0 = np.linspace(-0.3, 0.3, robot.nv)  # [rad/s]
+    assert (series_bound(robot, q0, v0, 1e-3) <= 0.5) == (which == "mild")
     law = SampledDampingCompensation(ftc.IDC(robot, Kp=50.0, Kd=25.0))
     x, y = both(robot, law, traj, q0, v0, t_final=0.3, dt=1e-3)
     tol = decomposition_tolerance(robot, q0, 1e-3)
