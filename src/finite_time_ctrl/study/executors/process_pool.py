@@ -10,6 +10,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import signal
+import weakref
 
 from ...simulate import usable_cores
 
@@ -23,7 +24,12 @@ class ProcessExecutor:
     """``concurrent.futures`` worker processes with the spawn start method.
 
     Spawn, not fork: a forked child inherits the parent's OpenMP and
-    Pinocchio state, and forking a threaded parent can deadlock.
+    Pinocchio state, and forking a threaded parent can deadlock. The
+    processes start on the first map and serve every later one until
+    :meth:`close` (or until the executor is collected): a spawned worker
+    imports the library and its dependencies, seconds on a busy machine,
+    which ``ftc compare`` (one study per scenario) paid once per scenario
+    while the engine ran each scenario's rollouts in a fraction of that.
 
     Args:
         max_workers: Number of processes; the usable cores by default.
@@ -47,19 +53,18 @@ class ProcessExecutor:
                 f"max_workers must be an integer >= 1; got {max_workers!r}"
             )
         self.workers = max_workers
+        self._pool = None
+        self._finalizer = None
 
     def map_unordered(self, fn, tasks):
         """Yield ``(index, result or exception)`` as chunks finish.
 
         Closing the generator (Ctrl-C in the caller) cancels the chunks
-        not started and terminates the running ones.
+        not started and terminates the running ones (and the pool: the
+        next map starts new processes).
         """
         tasks = list(tasks)
-        pool = cf.ProcessPoolExecutor(
-            max_workers=min(self.workers, max(1, len(tasks))),
-            mp_context=multiprocessing.get_context("spawn"),
-            initializer=_ignore_sigint,
-        )
+        pool = self._started()
         done = False
         try:
             futures = {pool.submit(fn, *t): i for i, t in enumerate(tasks)}
@@ -71,17 +76,43 @@ class ProcessExecutor:
                 yield futures[fut], result
             done = True
         finally:
-            if done:
-                pool.shutdown(wait=True)
-            else:
+            if not done:
+                self._forget()
                 _terminate(pool)
+
+    def _started(self):
+        """Return the pool, started if it is not."""
+        pool = self._pool
+        # A pool whose worker died (cf marks it broken) takes no work.
+        if pool is not None and not getattr(pool, "_broken", False):
+            return pool
+        self._forget()
+        pool = cf.ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_ignore_sigint,
+        )
+        self._pool = pool
+        # Collected without close(): the processes are shut down then.
+        self._finalizer = weakref.finalize(self, pool.shutdown, wait=False)
+        return pool
+
+    def _forget(self):
+        """Drop the pool (its owner shuts it down or has terminated it)."""
+        if self._finalizer is not None:
+            self._finalizer.detach()
+        self._pool = self._finalizer = None
 
     def describe(self) -> dict:
         """Return what ran the study."""
         return {"executor": "processes", "workers": self.workers}
 
     def close(self) -> None:
-        """Nothing to release: each map owns its pool."""
+        """Shut the worker processes down (a later map starts others)."""
+        pool = self._pool
+        self._forget()
+        if pool is not None:
+            pool.shutdown(wait=True)
 
 
 def _terminate(pool) -> None:
