@@ -90,8 +90,7 @@ class SampledDamping final : public LawTwin {
       : inner_(make_acceleration(spec.params.law("inner"), dyn.nv())),
         dyn_(dyn), T_(dt), lin_(dyn.nv()), p1_(dyn.nv()), p2_(dyn.nv()),
         e_(dyn.nv()), de_(dyn.nv()), u_(dyn.nv()), m_(dyn.nv()),
-        x_(dyn.nv()), d_(dyn.nv()), M_(dyn.nv(), dyn.nv()),
-        Linv_(dyn.nv(), dyn.nv()), llt_(dyn.nv()) {}
+        x_(dyn.nv()), d_(dyn.nv()), L_(Mat::Zero(dyn.nv(), dyn.nv())) {}
 
   void torque(Data &data, const LawInput &in, Vec &tau) override {
     dyn_.error(in.q, in.q_d, e_);
@@ -131,25 +130,60 @@ class SampledDamping final : public LawTwin {
   }
 
  private:
-  // Factor M(q), take D_eff(v) and bound T rho(A) by T trace(A) =
-  // T sum_j d_j (M^-1)_jj; true (and the terms to sum) if the series
-  // serve, false where M is not positive definite or A is stiff.
+  // Factor M(q) = L L^T, take D_eff(v) and bound T rho(A) by T trace(A)
+  // = T sum_j d_j (M^-1)_jj, (M^-1)_jj = |L^-1 e_j|^2; true (and the
+  // terms to sum) if the series serve, false where M is not positive
+  // definite or A is stiff. Written out for the small sizes of an arm
+  // (Eigen's blocked routines cost more than the arithmetic here).
   bool small(Data &data, const LawInput &in) {
     pinocchio::crba(*dyn_.model, data, CRef(in.q),
                     pinocchio::Convention::LOCAL);
-    M_ = data.M;
-    M_.triangularView<Eigen::StrictlyLower>() = M_.transpose();
-    llt_.compute(M_);
-    if (llt_.info() != Eigen::Success) return false;
+    const int n = static_cast<int>(d_.size());
+    const Mat &M = data.M;  // its upper triangle
+    for (int j = 0; j < n; ++j) {
+      double pivot = M(j, j);
+      for (int k = 0; k < j; ++k) pivot -= L_(j, k) * L_(j, k);
+      if (!(pivot > 0.0)) return false;
+      const double root = std::sqrt(pivot);
+      L_(j, j) = root;
+      for (int i = j + 1; i < n; ++i) {
+        double x = M(j, i);
+        for (int k = 0; k < j; ++k) x -= L_(i, k) * L_(j, k);
+        L_(i, j) = x / root;
+      }
+    }
     slopes(dyn_, in.v, d_);
-    Linv_.setIdentity();
-    llt_.matrixL().solveInPlace(Linv_);
-    const double r =
-        T_ * (d_.array() * Linv_.colwise().squaredNorm().transpose().array())
-                 .sum();
+    double trace = 0.0;
+    for (int j = 0; j < n; ++j) {
+      // x = L^-1 e_j, whose entries above j are zero.
+      double norm2 = 0.0;
+      for (int i = j; i < n; ++i) {
+        double x = (i == j) ? 1.0 : 0.0;
+        for (int k = j; k < i; ++k) x -= L_(i, k) * m_[k];
+        m_[i] = x / L_(i, i);
+        norm2 += m_[i] * m_[i];
+      }
+      trace += d_[j] * norm2;
+    }
+    const double r = T_ * trace;
     if (!(r <= kSeriesRadius)) return false;
     terms_ = series_terms(r);
     return true;
+  }
+
+  // out = M^-1 (d * x): the product by A, two triangular solves.
+  void times_a(const Vec &x, Vec &out) const {
+    const int n = static_cast<int>(x.size());
+    for (int i = 0; i < n; ++i) {
+      double y = d_[i] * x[i];
+      for (int k = 0; k < i; ++k) y -= L_(i, k) * out[k];
+      out[i] = y / L_(i, i);
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double y = out[i];
+      for (int k = i + 1; k < n; ++k) y -= L_(k, i) * out[k];
+      out[i] = y / L_(i, i);
+    }
   }
 
   // out = f(TA) x by Horner's rule, f = Phi (shift 0) or beta (shift 1):
@@ -157,8 +191,7 @@ class SampledDamping final : public LawTwin {
   void series(int shift, const Vec &x, Vec &out) {
     out = kPhi.b[terms_ + shift] * x;
     for (int k = terms_ - 1; k >= 0; --k) {
-      m_ = (d_.array() * out.array()).matrix();
-      llt_.solveInPlace(m_);  // A out = M^-1 D_eff out
+      times_a(out, m_);
       out = kPhi.b[k + shift] * x + T_ * m_;
     }
   }
@@ -168,8 +201,7 @@ class SampledDamping final : public LawTwin {
   double T_;
   Linearisation lin_;
   Vec p1_, p2_, e_, de_, u_, m_, x_, d_;
-  Mat M_, Linv_;
-  Eigen::LLT<Mat> llt_;
+  Mat L_;  // M's Cholesky factor, in the lower triangle
   int terms_ = 0;
 };
 
