@@ -96,7 +96,9 @@ def compare(
 
     from ..loading import load_robot
 
-    chosen = _scenarios(scenarios)
+    # Counted before the robot is loaded: the names against the built-in
+    # scenarios (sized for the robot below).
+    chosen = _scenarios(scenarios, SCENARIOS)
     _check_size(
         len(chosen), len(_controller_names(controllers)), seeds, max_members
     )
