@@ -29,6 +29,7 @@ from .controllers import (
     Controller,
     ImplicitCTSM,
     InverseDynamicsController,
+    OutputFeedbackFIDC,
     SampledFIDC,
 )
 from .exceptions import (
@@ -68,6 +69,7 @@ __all__ = [
     "LimitWarning",
     "ModelError",
     "ModelWarning",
+    "OutputFeedbackFIDC",
     "PID",
     "Pipeline",
     "PinocchioPlant",

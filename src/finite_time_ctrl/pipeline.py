@@ -50,7 +50,10 @@ class Pipeline(Immutable):
             them (a :class:`~finite_time_ctrl.sensors.SensorChain`), or
             None: :class:`~finite_time_ctrl.sensors.ExactSensor`.
         estimator: An :class:`~finite_time_ctrl.estimators.Estimator`, or
-            None: :class:`~finite_time_ctrl.estimators.IdentityEstimator`.
+            None: the law's own
+            (:meth:`~finite_time_ctrl.Controller.default_estimator`) if it
+            has one, else
+            :class:`~finite_time_ctrl.estimators.IdentityEstimator`.
         actuator: An :class:`~finite_time_ctrl.actuators.Actuator`, a
             sequence of them, or None (the torque passes as computed). A
             :class:`~finite_time_ctrl.actuators.Saturation` at the end is
@@ -76,8 +79,10 @@ class Pipeline(Immutable):
         self.sensor = _one(sensor, Sensor, SensorChain, "sensor") or (
             ExactSensor(robot)
         )
-        self.estimator = _one(estimator, Estimator, None, "estimator") or (
-            IdentityEstimator(robot)
+        self.estimator = (
+            _one(estimator, Estimator, None, "estimator")
+            or law.default_estimator()
+            or IdentityEstimator(robot)
         )
         stages = _flat_actuators(actuator)
         saturation = None

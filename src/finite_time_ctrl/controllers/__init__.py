@@ -3,7 +3,9 @@
 FIDC and the three it is compared with (IDC, CTSM, CFPD+), and, beyond
 the paper, PID (a stateful computed-torque law), the sampled-data
 SampledFIDC and ImplicitCTSM (laws that know their torque is held), and
-SampledDampingCompensation (damping compensated for the held torque).
+SampledDampingCompensation (damping compensated for the held torque), and
+OutputFeedbackFIDC (FIDC from measured positions alone, with its own
+homogeneous observer).
 They are the law stage of the loop (:mod:`finite_time_ctrl.stage`); every
 class that declares a ``cli_name`` is offered by name
 (:mod:`finite_time_ctrl.registry`, kind ``"law"``). Real conditions are
@@ -18,6 +20,7 @@ from .ctsm import CTSM
 from .fidc import FIDC
 from .idc import IDC
 from .implicit_ctsm import ImplicitCTSM
+from .output_feedback_fidc import OutputFeedbackFIDC
 from .pid import PID
 from .sampled_damping import SampledDampingCompensation
 from .sampled_fidc import SampledFIDC
@@ -30,6 +33,7 @@ __all__ = [
     "IDC",
     "ImplicitCTSM",
     "InverseDynamicsController",
+    "OutputFeedbackFIDC",
     "PID",
     "SampledDampingCompensation",
     "SampledFIDC",

@@ -68,7 +68,11 @@ class Controller(Stage):
        it is defined. A law of another package registers through an entry
        point of the group ``finite_time_ctrl.controllers``
        (:mod:`finite_time_ctrl.registry`).
-    10. :attr:`engine_name` names the law's C++ twin in the compiled engine
+    10. A law that runs with an estimator of its own (an observer whose
+        exponents it is tuned with) returns it from
+        :meth:`default_estimator`; the loop runs it when no estimator is
+        given (:class:`~finite_time_ctrl.Pipeline`).
+    11. :attr:`engine_name` names the law's C++ twin in the compiled engine
         (:mod:`finite_time_ctrl.engine`); the class itself must declare it,
         so a subclass that may change the law runs on NumPy. The engine
         reads the gains by the names its own table lists.
@@ -101,7 +105,9 @@ class Controller(Stage):
         super().__init_subclass__(**kwargs)
         if "label" not in cls.__dict__:
             cls.label = cls.__name__
-        if "gain_names" in cls.__dict__:
+        if "gain_names" in cls.__dict__ and (
+            "parameter_names" not in cls.__dict__
+        ):
             cls.parameter_names = cls.gain_names
 
     def __init__(self, robot: Robot):
@@ -111,6 +117,15 @@ class Controller(Stage):
             robot: The law's model of the robot.
         """
         super().__init__(robot)
+
+    def default_estimator(self):
+        """Return the estimator the law runs with when none is given.
+
+        None (here): the loop's default, the measurement itself
+        (:class:`~finite_time_ctrl.estimators.IdentityEstimator`). A law
+        that brings an observer returns it, the same object on every call.
+        """
+        return None
 
     # ------------------------------------------------------------------
     @abc.abstractmethod

@@ -86,6 +86,32 @@ def quantization(value, robot, *, seed):
     return None if counts == 0 else Quantization(robot, counts)
 
 
+def velocity_from_positions(value, robot, *, seed):
+    """No tachometer: the velocity is a filtered finite difference.
+
+    The measured velocity is dropped and replaced by the backward
+    difference of the measured positions through a first-order filter of
+    cutoff ``value`` [Hz] (``inf``: unfiltered), what a drive without a
+    tachometer computes; 0: the measured velocity is kept. A law with its
+    own observer (:class:`~finite_time_ctrl.OutputFeedbackFIDC`) ignores
+    it.
+    """
+    from ..sensors import PositionsOnly, SensorChain, VelocityFromPositions
+
+    if isinstance(value, bool) or not (
+        isinstance(value, numbers.Real) and value >= 0
+    ):
+        raise SettingError(
+            f"condition.velocity_from_positions is a cutoff >= 0 [Hz] (0: "
+            f"the measured velocity, inf: unfiltered); got {value!r}"
+        )
+    if value == 0:
+        return None
+    return SensorChain(
+        [PositionsOnly(robot), VelocityFromPositions(robot, value)]
+    )
+
+
 def measurement_delay(value, robot, *, seed):
     """The law sees the state ``value`` periods old (an integer >= 0)."""
     from ..sensors import MeasurementDelay
@@ -146,6 +172,7 @@ BUILT_IN = {
     "noise": Condition("sensor", position_noise),
     "velocity_noise": Condition("sensor", velocity_noise),
     "quantization": Condition("sensor", quantization),
+    "velocity_from_positions": Condition("sensor", velocity_from_positions),
     "measurement_delay": Condition("sensor", measurement_delay),
     "delay": Condition("actuator", torque_delay),
     "disturbance": Condition("disturbance", torque_disturbance),
