@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 from ..progress import progress_bar
+from . import _design_output_feedback
 from ._options import add_tracking_options, finite_float, positive_float
 from ._robot_options import add_robot_options, load_cli_robot
 
@@ -23,6 +24,14 @@ the exact-model error dynamics, Eq. (9). The sampled loop shifts it by
 O(dt) ("T sim"); the verification runs dt and dt/2 and extrapolates to
 dt -> 0 ("T dt->0"), which must meet T* within two periods, and reports
 the floor the hold leaves (docs/design.md).
+
+With --controller ofidc the design is output-feedback FIDC's for the
+stated sensors (--noise, --counts) and uncertainty (--mass-uncertainty,
+--payload): the law's gains for --settle, the observer's bandwidth that
+keeps it faster than the law on the heavier plant, its scale from the
+noise; verified under those sensors on the nominal and the heavier
+robot (docs/real_sensors.md). Track it with
+ftc track ROBOT --controller ofidc --gains OUT/gains.json.
 """
 
 
@@ -42,7 +51,8 @@ def add_parser(sub) -> None:
     """Register ``ftc design``."""
     p = sub.add_parser(
         "design",
-        help="FIDC gains for a settling time and an effort budget",
+        help="FIDC gains for a settling time and an effort budget; "
+        "output-feedback FIDC's for the sensors",
         description=(
             "Design per-joint FIDC gains that settle every joint by "
             "--settle seconds (Eq. (9) and the homogeneity's gain "
@@ -54,6 +64,13 @@ def add_parser(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
+    p.add_argument(
+        "--controller",
+        choices=("fidc", "ofidc"),
+        default="fidc",
+        help="the law to design: fidc (default) or ofidc, output-feedback "
+        "FIDC from encoder positions",
+    )
     p.add_argument(
         "--settle",
         type=positive_float,
@@ -113,6 +130,7 @@ def add_parser(sub) -> None:
         help="also report the largest dt whose predicted floor is below "
         "this [rad]",
     )
+    _design_output_feedback.add_options(p)
     add_robot_options(p)
     add_tracking_options(p)
     p.add_argument(
@@ -133,6 +151,7 @@ def run(args) -> int:
 
     settings = {
         "robot": args.robot,
+        "controller": args.controller,
         "settle": args.settle,
         "effort_budget": args.effort_budget,
         "tol": args.tol,
@@ -176,6 +195,10 @@ def _design_into(out, args) -> dict:
         raise SettingError(
             f"--t-final must exceed --settle to verify it; got t_final="
             f"{t_final!r} s, settle={T_star!r} s"
+        )
+    if args.controller == "ofidc":
+        return _design_output_feedback.design_into(
+            out, args, robot, trajectory, q0, t_final
         )
     kw = {} if args.damping is None else {"damping": args.damping}
     bar = progress_bar(

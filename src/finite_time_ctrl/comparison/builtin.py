@@ -81,5 +81,76 @@ _ALL = (
     ),
 )
 
+#: Cutoff of the filtered finite difference that replaces the tachometer
+#: in the encoder scenarios [Hz]: the lowest of the 3, 10 and 30 Hz that
+#: IDC was measured with on the paper's arm, its smoothest
+#: (docs/real_sensors.md).
+VELOCITY_CUTOFF = 3.0
+_TWELVE_BIT = {"condition.quantization": 4096}
+_NO_TACHOMETER = {"condition.velocity_from_positions": VELOCITY_CUTOFF}
+_WHY = (
+    "; no tachometer: the velocity is a 3 Hz filtered difference of the "
+    "positions (ofidc reads the positions alone)"
+)
+
+# The sensors robots have (docs/real_sensors.md): encoders, no tachometer,
+# and the model off as well. The law with its own observer (ofidc) meets
+# the same measured positions as the others; the laws that read a
+# velocity get the finite difference a drive computes.
+_ALL += (
+    Scenario(
+        "encoders",
+        {**_TWELVE_BIT, **_NO_TACHOMETER},
+        description="12-bit encoders" + _WHY,
+    ),
+    Scenario(
+        "encoders_noise",
+        {"condition.noise": 1e-4, **_NO_TACHOMETER},
+        description="Gaussian noise of 1e-4 rad on measured positions" + _WHY,
+    ),
+    Scenario(
+        "encoders_mismatch",
+        {"plant.mass_scale": 1.2, **_TWELVE_BIT, **_NO_TACHOMETER},
+        description="12-bit encoders, every mass and inertia 20 % above "
+        "the model's" + _WHY,
+    ),
+    Scenario(
+        "encoders_payload",
+        {
+            "plant.payload_mass": {"uniform": (0.0, 1.0)},
+            **_TWELVE_BIT,
+            **_NO_TACHOMETER,
+        },
+        description="12-bit encoders, a payload of 0 to 1 kg at the tip "
+        "drawn per seed" + _WHY,
+    ),
+    Scenario(
+        "encoders_disturbance",
+        {**_TWELVE_BIT, **_NO_TACHOMETER, "condition.disturbance": 2.0},
+        description="12-bit encoders, a constant 2 N m on every joint" + _WHY,
+    ),
+    Scenario(
+        "encoders_combined",
+        {
+            "plant.mass_scale": 1.2,
+            **_TWELVE_BIT,
+            **_NO_TACHOMETER,
+            "condition.disturbance": 2.0,
+        },
+        description="12-bit encoders, masses 20 % above the model's and "
+        "2 N m on every joint" + _WHY,
+    ),
+    Scenario(
+        "quantization_combined",
+        {
+            "plant.mass_scale": 1.2,
+            **_TWELVE_BIT,
+            "condition.disturbance": 2.0,
+        },
+        description="encoders_combined with a tachometer: 12-bit encoders, "
+        "exact velocities, masses 20 % above the model's, 2 N m",
+    ),
+)
+
 #: The built-in scenarios by name, in the order ``ftc compare`` runs them.
 SCENARIOS = {s.name: s for s in _ALL}

@@ -67,16 +67,19 @@ class OutputFeedbackFIDC(InverseDynamicsController):
     parameter_names = (*gain_names, "disturbance", "discretization")
     cli_name = "ofidc"
     label = "OF-FIDC"
+    #: The paper's arm's tuning for 12-bit encoders or 1e-4 rad of noise,
+    #: 20 % more mass and 2 N m (docs/real_sensors.md); ``ftc design
+    #: --controller ofidc`` designs them for other arms and sensors.
     default_gains = {
         "Kp": 25.0,
-        "Kd": 8.0,
+        "Kd": 10.0,
         "degree": -0.1,
         "omega": 20.0,
-        "rho": 3e-4,
+        "rho": 1e-4,
     }
     gain_help = (
-        "Kp=25 Kd=8 degree=-0.1 (a1 = 1 + 2 degree) omega=20 rad/s "
-        "rho=3e-4 rad; reads positions only (its own observer)"
+        "Kp=25 Kd=10 degree=-0.1 (a1 = 1 + 2 degree) omega=20 rad/s "
+        "rho=1e-4 rad; reads positions only (its own observer)"
     )
 
     def __init__(
@@ -87,7 +90,7 @@ class OutputFeedbackFIDC(InverseDynamicsController):
         Kd,
         degree=-0.1,
         omega=20.0,
-        rho=3e-4,
+        rho=1e-4,
         disturbance=True,
         discretization="explicit",
     ):

@@ -7,7 +7,9 @@
 * :func:`fastest_within_effort`: the largest uniform speed-up whose
   rollout keeps every joint within a fraction of its effort limit;
 * :func:`predicted_floor`, :func:`largest_period`: the sampled loop's
-  floor at another period, and the largest period for an accuracy.
+  floor at another period, and the largest period for an accuracy;
+* :func:`output_feedback_gains_for`: output-feedback FIDC's law and
+  observer for a settling time, the sensors and the model's uncertainty.
 
 See docs/design.md.
 """
@@ -19,6 +21,12 @@ from .floor import (
     largest_period,
     measured_floor,
     predicted_floor,
+)
+from .output_feedback import (
+    OutputFeedbackDesign,
+    noise_spread,
+    output_feedback_gains_for,
+    sensor_sigma,
 )
 from .settling import error_trajectory, settling_time
 
@@ -33,7 +41,11 @@ __all__ = [
     "initial_errors",
     "largest_period",
     "measured_floor",
+    "noise_spread",
+    "OutputFeedbackDesign",
+    "output_feedback_gains_for",
     "predicted_floor",
     "predicted_torques",
+    "sensor_sigma",
     "settling_time",
 ]

@@ -92,7 +92,7 @@ class HomogeneousObserver(Estimator):
         omega=20.0,
         *,
         degree=-0.1,
-        rho=3e-4,
+        rho=1e-4,
         disturbance=True,
         discretization="explicit",
     ):
