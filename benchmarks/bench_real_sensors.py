@@ -38,7 +38,7 @@ from finite_time_ctrl.sensors import (
     Quantization,
     VelocityFromPositions,
 )
-from finite_time_ctrl.tip import tip_frame
+from finite_time_ctrl.tip_frame import tip_frame
 from finite_time_ctrl.trajectories import Quintic
 
 RESULTS = Path(__file__).parent / "results"

@@ -16,7 +16,7 @@ import pytest
 import finite_time_ctrl as ftc
 from finite_time_ctrl import registry, stage_specs
 from finite_time_ctrl.estimators import HomogeneousObserver
-from finite_time_ctrl.estimators import _observer_gains as gains
+from finite_time_ctrl.estimators import observer_gains as gains
 from finite_time_ctrl.exceptions import SettingError
 from finite_time_ctrl.sensors import Measurement, Sensor
 

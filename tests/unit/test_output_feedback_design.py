@@ -10,7 +10,7 @@ import pytest
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
 from finite_time_ctrl.design import output_feedback as of
-from finite_time_ctrl.estimators import _observer_gains
+from finite_time_ctrl.estimators import observer_gains
 from finite_time_ctrl.exceptions import GainError, SettingError
 from finite_time_ctrl.trajectories import Quintic
 
@@ -58,8 +58,8 @@ def test_the_slowest_root_is_that_of_the_perturbed_polynomial(beta):
 def test_the_noise_spread_is_the_observers_stationary_one(rng):
     """Against a Monte-Carlo run of the linear error recursion."""
     omega, sigma, dt = np.array([20.0]), 1e-4, 1e-3
-    K = _observer_gains.discrete_gains(omega, dt, 3)[:, 0]
-    Phi = _observer_gains.flow(dt, 3)
+    K = observer_gains.discrete_gains(omega, dt, 3)[:, 0]
+    Phi = observer_gains.flow(dt, 3)
     A = (np.eye(3) - np.outer(K, np.eye(3)[0])) @ Phi
     n = rng.normal(0.0, sigma, 200_000)
     eps = np.zeros(3)

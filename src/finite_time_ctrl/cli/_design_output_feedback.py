@@ -63,7 +63,7 @@ def design_into(out, args, robot, trajectory, q0, t_final) -> dict:
     from ..mismatch import perturbed
     from ..sensors import Encoders
     from ..simulate import simulate
-    from ..tip import tip_frame
+    from ..tip_frame import tip_frame
 
     d = design.output_feedback_gains_for(
         robot,

@@ -40,11 +40,11 @@ import numpy as np
 
 from .._checks import positive_number
 from ..controllers import OutputFeedbackFIDC
-from ..estimators import _observer_gains
+from ..estimators import observer_gains
 from ..estimators.homogeneous_observer import observer_degree
 from ..exceptions import GainError, SettingError
 from ..mismatch import perturbed
-from ..tip import tip_frame
+from ..tip_frame import tip_frame
 from .fidc_gains import FIDCDesign, fidc_gains_for
 
 #: :math:`c_s = \omega_s T^*`: the paper's arm under 20 % more mass
@@ -276,8 +276,8 @@ def noise_spread(omega, sigma: float, dt: float) -> np.ndarray:
         dt: Control period [s].
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    K = _observer_gains.discrete_gains(omega, dt, 3)
-    Phi = _observer_gains.flow(dt, 3)
+    K = observer_gains.discrete_gains(omega, dt, 3)
+    Phi = observer_gains.flow(dt, 3)
     out = np.empty((3, omega.size))
     for j in range(omega.size):
         k = K[:, j : j + 1]

@@ -8,7 +8,7 @@ import numpy as np
 
 from .._checks import per_joint
 from ..exceptions import SettingError
-from . import _injection, _observer_gains
+from . import _injection, observer_gains
 from .base import Estimate, Estimator
 
 _WHERE = "HomogeneousObserver"
@@ -51,7 +51,7 @@ class HomogeneousObserver(Estimator):
     the double integrator under the held acceleration (so a noiseless
     measurement of that model is tracked without error); the correction
     with gains that put the degree-0 observer's poles at
-    :math:`e^{-\omega T}` exactly (see :mod:`._observer_gains`), applied
+    :math:`e^{-\omega T}` exactly (see :mod:`.observer_gains`), applied
     to the innovation before it (``"explicit"``) or, solved for, after it
     (``"implicit"``, see :mod:`._injection`: chattering-free where the
     injection is set-valued, d = -1/3).
@@ -117,7 +117,7 @@ class HomogeneousObserver(Estimator):
         self.discretization = discretization
         self.estimates_disturbance = self.disturbance
         self.order = 3 if self.disturbance else 2
-        self.exponents = _observer_gains.exponents(self.degree, self.order)
+        self.exponents = observer_gains.exponents(self.degree, self.order)
         self.exponents.flags.writeable = False
 
     # ------------------------------------------------------------------
@@ -133,7 +133,7 @@ class HomogeneousObserver(Estimator):
 
     def gains(self) -> np.ndarray:
         r"""Return the continuous-time gains :math:`l_i`, (n, nv)."""
-        return _observer_gains.continuous_gains(self.omega, self.order)
+        return observer_gains.continuous_gains(self.omega, self.order)
 
     def injection(self, e) -> np.ndarray:
         r"""Return :math:`l_i \psi_i(e)` of the continuous observer.
@@ -221,10 +221,10 @@ class HomogeneousObserver(Estimator):
             # At omega * dt in the tens the poles exp(-omega dt) underflow
             # and K_1 rounds to 1: check_period refuses the inf and NaN.
             with np.errstate(divide="ignore", invalid="ignore"):
-                K = _observer_gains.discrete_gains(self.omega, dt, self.order)
+                K = observer_gains.discrete_gains(self.omega, dt, self.order)
                 G = None
                 if self.discretization == "implicit":
-                    G = _observer_gains.implicit_gains(K, self.omega, dt)
+                    G = observer_gains.implicit_gains(K, self.omega, dt)
             cache = self._keep("_at_period", (dt, K, G))
         return cache[1], cache[2]
 
