@@ -257,9 +257,9 @@ ARM_SCENARIOS = [
 ]
 #: The design's inputs: the arms' sensors and the uncertainty of the
 #: scenarios, and the paper's arm's settling time (its tuning settles
-#: its 0.05 rad start to 1e-3 rad in 0.606 s).
+#: its 0.05 rad start to 1e-3 rad in 0.642 s).
 DESIGN = {
-    "settling_time": 0.6059508817911982,
+    "settling_time": 0.6416117591808395,
     "noise": 1e-5,
     "counts": 65536,
     "mass_uncertainty": 0.2,

@@ -156,11 +156,12 @@ def test_exact_positions_settle_in_finite_time_despite_the_model(
 ):
     """|e| < 1e-9 within 3 s under 20 % more mass or a constant 2 N m.
 
-    The lumped disturbance is constant at rest (gravity's mismatch, or the
-    torque), so the observer's error reaches zero and then the law's. The
-    same gains at degree 0 (linear law and observer) are the contrast:
-    their slowest mode, exp(-5 t) with Kp = 25, Kd = 10, leaves the
-    ~3e-3 rad of the end of the move at ~1e-6 rad after 2 s of rest.
+    The law's default gains. The lumped disturbance is constant at rest
+    (gravity's mismatch, or the torque), so the observer's error reaches
+    zero and then the law's. The same gains at degree 0 (linear law and
+    observer) are the contrast: their slowest mode, about exp(-4 t) with
+    Kp = 25, Kd = 10.3, leaves the ~3e-3 rad of the end of the move far
+    above 1e-9 rad after 2.5 s of rest.
     """
     traj, q0 = _reference(paper_arm)
     plant, disturbance = paper_arm, None
@@ -169,9 +170,10 @@ def test_exact_positions_settle_in_finite_time_despite_the_model(
     else:
         disturbance = TorqueDisturbance(paper_arm, "constant", 2.0)
     times = {}
-    for degree in (-0.1, 0.0):
+    defaults = ftc.OutputFeedbackFIDC.default_gains
+    for degree in (defaults["degree"], 0.0):
         law = ftc.OutputFeedbackFIDC(
-            paper_arm, Kp=25.0, Kd=10.0, degree=degree, rho=1e-4
+            paper_arm, **{**defaults, "degree": degree}
         )
         ro = ftc.simulate(
             plant,
@@ -184,7 +186,7 @@ def test_exact_positions_settle_in_finite_time_despite_the_model(
             saturate=True,
         )
         times[degree] = _settled_by(ro, 1e-9)
-    assert times[-0.1] <= 3.0
+    assert times[defaults["degree"]] <= 3.0
     assert times[0.0] > 3.5 - 1e-9  # never, within the horizon
 
 

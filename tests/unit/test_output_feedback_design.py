@@ -28,7 +28,7 @@ def test_the_rule_gives_back_the_paper_arms_tuning(paper_arm):
         paper_arm,
         traj,
         q0,
-        settling_time=0.6059508817911982,  # [s], Kp = 25, Kd = 10 to 1e-3
+        settling_time=0.6416117591808395,  # [s]: Kp = 25, Kd = 10.3 to 1e-3
         noise=1e-4,
         counts=4096,
     )

@@ -72,13 +72,13 @@ class OutputFeedbackFIDC(InverseDynamicsController):
     #: --controller ofidc`` designs them for other arms and sensors.
     default_gains = {
         "Kp": 25.0,
-        "Kd": 10.0,
+        "Kd": 10.3,
         "degree": -0.1,
         "omega": 20.0,
         "rho": 1e-4,
     }
     gain_help = (
-        "Kp=25 Kd=10 degree=-0.1 (a1 = 1 + 2 degree) omega=20 rad/s "
+        "Kp=25 Kd=10.3 degree=-0.1 (a1 = 1 + 2 degree) omega=20 rad/s "
         "rho=1e-4 rad; reads positions only (its own observer)"
     )
 

@@ -48,18 +48,18 @@ from ..tip_frame import tip_frame
 from .fidc_gains import FIDCDesign, fidc_gains_for
 
 #: :math:`c_s = \omega_s T^*`: the paper's arm under 20 % more mass
-#: (:math:`\beta = 1/1.2`, f = 0.450) with omega = 20 rad/s and the law
-#: that settles its 0.05 rad initial error to 1e-3 rad in T* = 0.606 s
-#: (Kp = 25, Kd = 10, a1 = 0.8): 0.450 * 20 * 0.606.
-SEPARATION = 5.454
+#: (:math:`\beta = 1/1.2`, f = 0.4497) with omega = 20 rad/s and the law
+#: that settles its 0.05 rad initial error to 1e-3 rad in T* = 0.6416 s
+#: (Kp = 25, Kd = 10.3, a1 = 0.8): 0.4497 * 20 * 0.6416.
+SEPARATION = 5.7704
 #: :math:`\rho / \sigma`.
 RHO_PER_SIGMA = 0.25
 #: :math:`\rho` of exact sensors (sigma = 0) [rad]: the scale of the
 #: tracking errors a finite-time tail is wanted below.
 RHO_EXACT = 1e-5
 #: Default damping shape :math:`\zeta = k_d / k_p^{(2 - a_2)/2}` of the
-#: law: the paper's arm tuning, 10 / 25^(5/9).
-DAMPING = 1.6725
+#: law: the paper's arm tuning, 10.3 / 25^(5/9).
+DAMPING = 1.72268
 
 
 @dataclass(frozen=True)
