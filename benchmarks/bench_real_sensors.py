@@ -31,6 +31,7 @@ import numpy as np
 import finite_time_ctrl as ftc
 from finite_time_ctrl.design import output_feedback_gains_for
 from finite_time_ctrl.disturbances import TorqueDisturbance
+from finite_time_ctrl.estimators import HomogeneousObserver
 from finite_time_ctrl.mismatch import perturbed
 from finite_time_ctrl.sensors import (
     Noise,
@@ -108,6 +109,10 @@ def run(arm, law, scen, seeds, cutoff=None, t_final=2.0, full=False):
         dist = None
         if scen.torque:
             dist = TorqueDisturbance(arm.robot, "constant", scen.torque)
+        sensor = scen.sensors(arm.robot, k, cutoff)
+        if isinstance(law, ftc.Pipeline):
+            law = ftc.Pipeline(law.law, sensor=sensor, estimator=law.estimator)
+            sensor = None
         ro = ftc.simulate(
             arm.plants[scen.plant],
             law,
@@ -115,7 +120,7 @@ def run(arm, law, scen, seeds, cutoff=None, t_final=2.0, full=False):
             arm.q0,
             t_final=t_final,
             dt=DT,
-            sensor=scen.sensors(arm.robot, k, cutoff),
+            sensor=sensor,
             disturbance=dist,
             saturate=True,
             throw=False,
@@ -326,6 +331,8 @@ def arms_part(seeds, lines, degrees=(-0.1, -0.05)):
 OBSERVERS = [
     ("d = 0 (linear ESO)", dict(degree=0.0)),
     ("d = -0.1, explicit", dict(degree=-0.1)),
+    ("d = -0.1, omega = 15 rad/s", dict(degree=-0.1, omega=15.0)),
+    ("d = -0.1, omega = 25 rad/s", dict(degree=-0.1, omega=25.0)),
     ("d = -0.1, implicit", dict(degree=-0.1, discretization="implicit")),
     ("d = -0.1, no disturbance channel", dict(degree=-0.1, disturbance=False)),
     ("d = -0.25, explicit", dict(degree=-0.25)),
@@ -351,8 +358,20 @@ def observers_part(seeds, lines):
         "| observer | " + " | ".join(s.name for s in scens) + " |",
         "|---|" + "---|" * len(scens),
     ]
-    for label, change in OBSERVERS:
-        law = ftc.OutputFeedbackFIDC(arm.robot, **{**base, **change})
+    untied = ftc.Pipeline(
+        ftc.FIDC(arm.robot, Kp=base["Kp"], Kd=base["Kd"], a1=0.5),
+        estimator=HomogeneousObserver(
+            arm.robot, base["omega"], degree=-0.1, rho=base["rho"]
+        ),
+    )
+    rows = [
+        (label, ftc.OutputFeedbackFIDC(arm.robot, **{**base, **change}))
+        for label, change in OBSERVERS
+    ]
+    rows.append(
+        ("FIDC a1 = 0.5 with the d = -0.1 observer (not tied)", untied)
+    )
+    for label, law in rows:
         row = f"| {label} |"
         for scen in scens:
             row += f" {cell(run(arm, law, scen, seeds))} |"

@@ -79,7 +79,9 @@ def simulate(
         sensor: A :class:`~finite_time_ctrl.sensors.Sensor` or a sequence
             of them (applied in order); None: exact measurement.
         estimator: An :class:`~finite_time_ctrl.estimators.Estimator`;
-            None: the measurement itself.
+            None: the law's own
+            (:meth:`~finite_time_ctrl.Controller.default_estimator`), or
+            the measurement itself.
         actuator: An :class:`~finite_time_ctrl.actuators.Actuator` or a
             sequence of them; None: the torque as computed.
         disturbance: A :class:`~finite_time_ctrl.disturbances.Disturbance`

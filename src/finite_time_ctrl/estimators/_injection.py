@@ -11,10 +11,10 @@ set-valued :math:`\rho\,\mathrm{sgn}(\varepsilon)`, any value in
 * explicit: :math:`\Delta\hat x = K \psi(e^-)`, :math:`e^-` the
   innovation before the correction (sgn(0) = 0);
 * implicit: :math:`\Delta\hat x = G \psi(s)`, :math:`s = e^- - (G
-  \psi(s))_1` the innovation after it, after Acary and Brogliato's
-  implicit Euler treatment of set-valued terms (Systems & Control Letters
-  59, 2010): the scalar equation has one solution per joint (its left
-  side is odd and increasing in s), and where :math:`|e^-|` is within the
+  \psi(s))_1` the innovation after it, after the implicit treatment of
+  set-valued terms of [AcaryBrogliato2010]_: the scalar equation has
+  one solution per joint (its left side is odd and increasing in s), and
+  where :math:`|e^-|` is within the
   jump :math:`G_{1n}\rho` of a set-valued last term, s = 0 exactly and
   that term takes the value that makes it so, rather than switching sign
   each period.

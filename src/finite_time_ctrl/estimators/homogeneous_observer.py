@@ -29,19 +29,18 @@ class HomogeneousObserver(Estimator):
     The observer of degree :math:`d \in [-1/3, 0]`
 
     .. math::
-        \dot{\hat q} &= \hat v + l_1 \psi_1(\varepsilon), &
-        \dot{\hat v} &= a + \hat w + l_2 \psi_2(\varepsilon), &
-        \dot{\hat w} &= l_3 \psi_3(\varepsilon),
+        \dot{\hat q} &= \hat v + l_1 \psi_1(\varepsilon) \\
+        \dot{\hat v} &= a + \hat w + l_2 \psi_2(\varepsilon) \\
+        \dot{\hat w} &= l_3 \psi_3(\varepsilon)
 
     :math:`\varepsilon = q_m \ominus \hat q`, :math:`\psi_i(\varepsilon) =
     \rho\,\mathrm{Sig}(\varepsilon/\rho)^{1 + i d}`, is homogeneous of
     degree d with weights (1, 1 + d, 1 + 2 d) for the errors of
     :math:`(\hat q, \hat v, \hat w)`: the homogeneous observers of
-    Andrieu, Praly and Astolfi (SIAM J. Control Optim. 47(4), 2008) and,
-    for d < 0, finite-time observers (Perruquetti, Floquet and Moulay,
-    IEEE TAC 53(1), 2008). d = 0 is the linear extended state observer;
-    d = -1/3 is Levant's robust exact differentiator with the model as
-    input (Int. J. Control 76, 2003). The gains :math:`l_i` put the
+    [AndrieuPralyAstolfi2008]_ and, for d < 0, finite-time observers
+    ([PerruquettiFloquetMoulay2008]_). d = 0 is the linear extended state
+    observer; d = -1/3 is the robust exact differentiator of
+    [Levant2003]_ with the model as input. The gains :math:`l_i` put the
     linear observer's poles at :math:`-\omega`; at :math:`|\varepsilon| =
     \rho` the injection is the linear one, below :math:`\rho` it is
     stronger, above it weaker. Without the disturbance channel the
@@ -53,8 +52,8 @@ class HomogeneousObserver(Estimator):
     with gains that put the degree-0 observer's poles at
     :math:`e^{-\omega T}` exactly (see :mod:`.observer_gains`), applied
     to the innovation before it (``"explicit"``) or, solved for, after it
-    (``"implicit"``, see :mod:`._injection`: chattering-free where the
-    injection is set-valued, d = -1/3).
+    (``"implicit"``, after [AcaryBrogliato2010]_: chattering-free where
+    the injection is set-valued, d = -1/3).
 
     The first estimate is the first measurement, at rest, with no
     disturbance. It reads no velocity: measured velocities, if any, are

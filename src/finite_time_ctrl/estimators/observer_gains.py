@@ -90,9 +90,8 @@ def implicit_gains(K: np.ndarray, omega: np.ndarray, T: float) -> np.ndarray:
       measurement) and :math:`e^{-\omega T}`. With the columns of a held
       injection integrated exactly (:math:`g \propto (T^2/6, T/2, 1)`)
       one of them is :math:`-2 - \sqrt 3`: that regime would diverge and
-      the observer chatter between the two, as Seeber (arXiv:2404.02770,
-      2024) shows of earlier implicit discretizations of Levant's
-      differentiator.
+      the observer chatter between the two, as [Seeber2024]_ shows of
+      earlier implicit discretizations of Levant's differentiator.
 
     The second column of the three-state G has the held-injection shape
     :math:`(T/2, 1, 0)`.
