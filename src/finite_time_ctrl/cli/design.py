@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from ..progress import progress_bar
+from . import _design_output_feedback
 from ._options import add_tracking_options, finite_float, positive_float
 from ._robot_options import add_robot_options, load_cli_robot
 
@@ -27,6 +28,14 @@ the exact-model error dynamics, Eq. (9). The sampled loop shifts it by
 O(dt) ("T sim"); the verification runs dt and dt/2 and extrapolates to
 dt -> 0 ("T dt->0"), which must meet T* within two periods, and reports
 the floor the hold leaves (docs/design.md).
+
+With --controller ofidc the design is output-feedback FIDC's for the
+stated sensors (--noise, --counts) and uncertainty (--mass-uncertainty,
+--payload): the law's gains for --settle, the observer's bandwidth that
+keeps it faster than the law on the heavier plant, its scale from the
+noise; verified under those sensors on the nominal and the heavier
+robot (docs/real_sensors.md). Track it with
+ftc track ROBOT --controller ofidc --gains OUT/gains.json.
 """
 
 
@@ -46,7 +55,8 @@ def add_parser(sub) -> None:
     """Register ``ftc design``."""
     p = sub.add_parser(
         "design",
-        help="FIDC gains for a settling time and an effort budget",
+        help="FIDC gains for a settling time and an effort budget; "
+        "output-feedback FIDC's for the sensors",
         description=(
             "Design per-joint FIDC gains that settle every joint by "
             "--settle seconds (Eq. (9) and the homogeneity's gain "
@@ -58,6 +68,13 @@ def add_parser(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="robot name or URDF path")
+    p.add_argument(
+        "--controller",
+        choices=("fidc", "ofidc"),
+        default="fidc",
+        help="the law to design: fidc (default) or ofidc, output-feedback "
+        "FIDC from encoder positions",
+    )
     p.add_argument(
         "--settle",
         type=positive_float,
@@ -118,6 +135,7 @@ def add_parser(sub) -> None:
         help="also report the largest dt whose predicted floor is below "
         "this [rad]",
     )
+    _design_output_feedback.add_options(p)
     add_robot_options(p)
     add_tracking_options(p)
     p.add_argument(
@@ -143,6 +161,7 @@ def run(args) -> int:
 
     settings = {
         "robot": args.robot,
+        "controller": args.controller,
         "settle": args.settle,
         "effort_budget": args.effort_budget,
         "tol": args.tol,
@@ -156,7 +175,10 @@ def run(args) -> int:
     print(f"wrote {', '.join(out.names)}, manifest.json to {args.out}")
     locks = "".join(f" --lock {j}" for j in args.lock)
     gains = Path(args.out) / "gains.json"
-    print(f"track with them: ftc track {args.robot}{locks} --gains {gains}")
+    law = " --controller ofidc" if args.controller == "ofidc" else ""
+    print(
+        f"track with them: ftc track {args.robot}{locks}{law} --gains {gains}"
+    )
     return 0 if report["verified"] else 1
 
 
@@ -291,6 +313,10 @@ def _design_into(out, args) -> dict:
         raise SettingError(
             f"--t-final must exceed --settle to verify it; got t_final="
             f"{t_final!r} s, settle={T_star!r} s"
+        )
+    if args.controller == "ofidc":
+        return _design_output_feedback.design_into(
+            out, args, robot, trajectory, q0, t_final
         )
     bar = progress_bar(
         3 + (args.effort_budget is not None),
