@@ -95,3 +95,32 @@ class EngineUnavailableWarning(RuntimeWarning):
 
 class CompiledDynamicsWarning(RuntimeWarning):
     """``dynamics="codegen"`` cannot be had: generic Pinocchio runs."""
+
+
+class SingularityError(FiniteTimeCtrlError, ValueError):
+    """A frame's task Jacobian lost rank along a Cartesian target.
+
+    Raised by the differential IK of :mod:`finite_time_ctrl.cartesian` and
+    by :class:`~finite_time_ctrl.controllers.TaskSpaceFIDC` instead of a
+    torque or a joint velocity that would blow up. The message gives the
+    time, the manipulability and its threshold, the task direction that
+    cannot be moved along and the joint whose motion changes the
+    manipulability fastest.
+
+    Attributes:
+        report: The :class:`~finite_time_ctrl.cartesian.SingularityReport`.
+    """
+
+    def __init__(self, message: str, report=None):
+        """Store the message and the report."""
+        super().__init__(message)
+        self.report = report
+
+
+class IKError(FiniteTimeCtrlError, ValueError):
+    """The differential IK cannot follow a Cartesian target.
+
+    The target is out of reach, or a position or velocity limit stops the
+    frame short of it; the message names the time, the residual and the
+    joint at its limit.
+    """

@@ -14,6 +14,7 @@ from finite_time_ctrl.exceptions import SettingError
 from finite_time_ctrl.plants import PinocchioPlant
 from finite_time_ctrl.sensors import MeasurementDelay
 from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.laws import reference_for
 
 DT = 1e-3  # [s]
 
@@ -156,7 +157,7 @@ def test_every_law_runs_disturbed_and_late_alone_and_batched(paper_arm, name):
     law = _law(paper_arm, name)
     d = TorqueDisturbance(paper_arm, "random", 1.0)
     late = MeasurementDelay(paper_arm, 2)
-    traj = PaperTrajectory()
+    traj = reference_for(law)
     q0 = traj(0.0).q
     kw = {"t_final": 0.05, "dt": DT, "disturbance": d, "sensor": late}
     one = ftc.simulate(paper_arm, law, traj, q0, **kw)

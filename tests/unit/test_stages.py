@@ -27,6 +27,7 @@ from finite_time_ctrl.sensors import (
     VelocityFromPositions,
 )
 from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.laws import reference_for
 
 DT = 1e-3  # [s]
 T_FINAL = 0.2  # [s]
@@ -51,7 +52,7 @@ def _conditions(robot):
 @pytest.mark.parametrize("name", sorted(registry.of("law").classes()))
 def test_every_law_runs_with_every_stage_alone_and_in_a_batch(paper_arm, name):
     law = _law(paper_arm, name)
-    traj = PaperTrajectory()
+    traj = reference_for(law)
     q0 = traj(0.0).q
     stages = _conditions(paper_arm)
     one = ftc.simulate(

@@ -3,7 +3,8 @@
 FIDC and the three it is compared with (IDC, CTSM, CFPD+), and, beyond
 the paper, PID (a stateful computed-torque law), the sampled-data
 SampledFIDC and ImplicitCTSM (laws that know their torque is held), and
-SampledDampingCompensation (damping compensated for the held torque).
+SampledDampingCompensation (damping compensated for the held torque), and
+TaskSpaceFIDC (FIDC on a frame's pose, :mod:`finite_time_ctrl.cartesian`).
 They are the law stage of the loop (:mod:`finite_time_ctrl.stage`); every
 class that declares a ``cli_name`` is offered by name
 (:mod:`finite_time_ctrl.registry`, kind ``"law"``). Real conditions are
@@ -21,6 +22,7 @@ from .implicit_ctsm import ImplicitCTSM
 from .pid import PID
 from .sampled_damping import SampledDampingCompensation
 from .sampled_fidc import SampledFIDC
+from .task_space_fidc import TaskSpaceFIDC
 
 __all__ = [
     "CFPDPlus",
@@ -33,4 +35,5 @@ __all__ = [
     "PID",
     "SampledDampingCompensation",
     "SampledFIDC",
+    "TaskSpaceFIDC",
 ]

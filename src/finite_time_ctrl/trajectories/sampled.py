@@ -161,11 +161,18 @@ def _read_npz(path, max_bytes):
     return t, q, None
 
 
-def _read_csv(path, widths):
+def _read_csv(path, widths, columns="joint values"):
+    """Return ``(t, values, lines)`` of a CSV of ``t, x_1, ..., x_n`` rows.
+
+    Args:
+        path: The file.
+        widths: The numbers n of values a row may have.
+        columns: What the values are, for messages.
+    """
     rows, lines = [], []
     try:
         with open(path, newline="", encoding="utf-8-sig") as handle:
-            _parse_csv(path, handle, widths, rows, lines)
+            _parse_csv(path, handle, widths, rows, lines, columns)
     except UnicodeDecodeError as err:
         raise TrajectoryError(
             f"{path}: not UTF-8 text (byte {err.start}: {err.reason}); a "
@@ -185,7 +192,7 @@ def _read_csv(path, widths):
     return data[:, 0], data[:, 1:], lines
 
 
-def _parse_csv(path, handle, widths, rows, lines):
+def _parse_csv(path, handle, widths, rows, lines, columns):
     header_seen = False
     for number, row in enumerate(csv.reader(handle), start=1):
         cells = [c.strip() for c in row]
@@ -211,7 +218,7 @@ def _parse_csv(path, handle, widths, rows, lines):
             want = " or ".join(str(w) for w in sorted(widths))
             raise TrajectoryError(
                 f"{path} line {number}: {len(values)} columns; expected "
-                f"t then {want} joint values"
+                f"t then {want} {columns}"
             )
         if rows and n != len(rows[0]) - 1:
             raise TrajectoryError(
