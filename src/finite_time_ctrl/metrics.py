@@ -9,13 +9,28 @@ from __future__ import annotations
 import numpy as np
 
 from .exceptions import SettingError
+from .metric_records import JointMetrics
 from .rollout import Rollout
+
+__all__ = [
+    "JointMetrics",
+    "SETTLING_TOLERANCES",
+    "final_abs_error",
+    "initial_torque",
+    "joint_metrics",
+    "peak_abs_torque",
+    "rms_error",
+    "rms_torque",
+    "saturation_fraction",
+    "settling_time",
+    "torque_rms_second_difference",
+]
 
 #: Tolerances [rad] of the settling times reported by :func:`joint_metrics`.
 SETTLING_TOLERANCES = (1e-2, 1e-3, 1e-4)
 
 
-def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
+def settling_time(rollout: Rollout, tol: float = 1e-3) -> np.ndarray:
     """Return, per joint, the first time after which ``|e| < tol`` to the end.
 
     Args:
@@ -24,7 +39,9 @@ def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
 
     Returns:
         Per joint, the time [s] of the first sample from which every later
-        sample has ``|e| < tol``, or ``None`` if the last sample does not.
+        sample has ``|e| < tol``, shape (nv,); NaN where the last sample
+        does not (the joint has not settled). Before 0.3 a list with
+        ``None`` there.
 
     Raises:
         SettingError: If ``tol`` is not a number > 0.
@@ -32,15 +49,14 @@ def settling_time(rollout: Rollout, tol: float = 1e-3) -> list:
     if not (np.isfinite(tol) and tol > 0):
         raise SettingError(f"tol must be a finite number > 0; got tol={tol!r}")
     inside = np.abs(rollout.e) < tol
-    out = []
+    out = np.full(inside.shape[1], np.nan)
     for j in range(inside.shape[1]):
         col = inside[:, j]
         if not col[-1]:
-            out.append(None)
             continue
         outside = np.flatnonzero(~col)
         k = 0 if outside.size == 0 else int(outside[-1]) + 1
-        out.append(float(rollout.t[k]))
+        out[j] = float(rollout.t[k])
     return out
 
 
@@ -99,7 +115,7 @@ def saturation_fraction(rollout: Rollout):
 
 def joint_metrics(
     rollout: Rollout, tolerances=SETTLING_TOLERANCES
-) -> list[dict]:
+) -> list[JointMetrics]:
     """Return the per-joint figures written to ``metrics.json``.
 
     Args:
@@ -107,12 +123,14 @@ def joint_metrics(
         tolerances: Settling tolerances; keys are formatted as ``"1e-3"``.
 
     Returns:
-        One dict per joint with the keys ``tau0``, ``peak_abs_tau``,
-        ``t_peak_abs_tau``, ``settling_time`` (a dict keyed by tolerance,
-        seconds or None), ``final_abs_e``, ``final_abs_de``, ``rms_e``,
-        ``rms_tau`` and ``tau_rms_second_difference``, plus
-        ``saturation_fraction`` when the rollout was simulated with
-        ``saturate=True``.
+        One :class:`~finite_time_ctrl.metric_records.JointMetrics` per
+        joint: ``tau0``, ``peak_abs_tau``, ``t_peak_abs_tau``,
+        ``settling_time`` (by tolerance, seconds, NaN if not settled),
+        ``final_abs_e``, ``final_abs_de``, ``rms_e``, ``rms_tau``,
+        ``tau_rms_second_difference`` and ``saturation_fraction`` (None
+        unless simulated with ``saturate=True``). Each reads as the dict
+        of ``metrics.json`` too (``m["rms_e"]``; ``None`` for a settling
+        time not reached).
     """
     peak, t_peak = peak_abs_torque(rollout)
     tau0 = initial_torque(rollout)
@@ -124,24 +142,23 @@ def joint_metrics(
         tolerance_key(tol): settling_time(rollout, tol) for tol in tolerances
     }
     saturation = saturation_fraction(rollout)
-    joints = []
-    for j in range(rollout.tau.shape[1]):
-        joints.append(
-            {
-                "tau0": float(tau0[j]),
-                "peak_abs_tau": float(peak[j]),
-                "t_peak_abs_tau": float(t_peak[j]),
-                "settling_time": {k: v[j] for k, v in settle.items()},
-                "final_abs_e": float(fe[j]),
-                "final_abs_de": float(fde[j]),
-                "rms_e": float(rms[j]),
-                "rms_tau": float(rms_tau[j]),
-                "tau_rms_second_difference": float(smooth[j]),
-            }
+    return [
+        JointMetrics(
+            tau0=float(tau0[j]),
+            peak_abs_tau=float(peak[j]),
+            t_peak_abs_tau=float(t_peak[j]),
+            settling_time={k: float(v[j]) for k, v in settle.items()},
+            final_abs_e=float(fe[j]),
+            final_abs_de=float(fde[j]),
+            rms_e=float(rms[j]),
+            rms_tau=float(rms_tau[j]),
+            tau_rms_second_difference=float(smooth[j]),
+            saturation_fraction=None
+            if saturation is None
+            else float(saturation[j]),
         )
-        if saturation is not None:
-            joints[-1]["saturation_fraction"] = float(saturation[j])
-    return joints
+        for j in range(rollout.tau.shape[1])
+    ]
 
 
 def tolerance_key(tol: float) -> str:

@@ -11,12 +11,14 @@ time of 1505 periods of 1 ms is written 1.505, not 1.5050000000000001).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 
 from . import metrics
 from ._version import __version__
 from .exceptions import FiniteTimeCtrlError
+from .metric_records import UNITS
 
 
 class ReportError(FiniteTimeCtrlError, ValueError):
@@ -26,20 +28,6 @@ class ReportError(FiniteTimeCtrlError, ValueError):
 #: Format of the document; 2 added units, settings and versions; 3 each
 #: stage of the loop (pipeline, disturbance) and the engine that ran it.
 FORMAT = 3
-
-#: Unit of each per-joint figure (prismatic joints: m for rad, N for N m).
-UNITS = {
-    "tau0": "N m",
-    "peak_abs_tau": "N m",
-    "t_peak_abs_tau": "s",
-    "settling_time": "s (tolerances in rad)",
-    "final_abs_e": "rad",
-    "final_abs_de": "rad/s",
-    "rms_e": "rad",
-    "rms_tau": "N m",
-    "tau_rms_second_difference": "N m",
-    "saturation_fraction": "1",
-}
 
 _DIGITS = 12
 
@@ -87,7 +75,7 @@ def metrics_document(rollouts: dict, controllers: dict | None = None):
     entries = {}
     for name, ro in rollouts.items():
         entry = {
-            "joints": metrics.joint_metrics(ro),
+            "joints": [j.to_dict() for j in metrics.joint_metrics(ro)],
             "joint_names": ro.settings.get("joint_names"),
             "success": ro.success,
             "status": ro.status,
@@ -120,7 +108,8 @@ def metrics_document(rollouts: dict, controllers: dict | None = None):
 def rounded(obj, digits: int = _DIGITS, where: str = "the report"):
     """Return ``obj`` with floats rounded to ``digits`` significant digits.
 
-    Arrays become lists; dicts, lists and tuples are walked.
+    Arrays become lists; mappings (typed records too), lists and tuples
+    are walked.
 
     Args:
         obj: What to round.
@@ -132,7 +121,7 @@ def rounded(obj, digits: int = _DIGITS, where: str = "the report"):
         ReportError: If a float is not finite (JSON has no NaN or inf; a
             result with one is not reported as a number), naming it.
     """
-    if isinstance(obj, dict):
+    if isinstance(obj, Mapping):
         return {
             str(k): rounded(v, digits, f"{where}.{k}") for k, v in obj.items()
         }

@@ -58,7 +58,10 @@ def comparison(rollouts: dict) -> dict:
             "tau_rms_second_difference": (
                 torque_rms_second_difference(ro).tolist()
             ),
-            "settling_time_1e-3": settling_time(ro, 1e-3),
+            "settling_time_1e-3": [
+                None if np.isnan(x) else float(x)
+                for x in settling_time(ro, 1e-3)
+            ],
         }
     return out
 

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .rollout_settings import RolloutSettings
+
 #: What to try when the plant diverges.
 DIVERGENCE_REMEDY = (
     "reduce dt or raise substeps, lower the gains, or check the model's "
@@ -43,9 +45,11 @@ class Rollout:
         a_d: Desired acceleration, shape (N, nv).
         e: Position error of Eq. (5), shape (N, nv).
         de: Velocity error of Eq. (5), shape (N, nv).
-        settings: What made the rollout: ``dt``, ``substeps``, ``t_final``,
-            ``q0``, ``v0``, the controller's class and repr, the plant's and
-            trajectory's names, and the joint names.
+        settings: What made the rollout, a
+            :class:`~finite_time_ctrl.rollout_settings.RolloutSettings`
+            (``dt``, ``t_final``, ``q0``, ``v0``, the plant, the pipeline
+            stage by stage, the engine, ...); a dict given here becomes
+            one, and it still reads as the dict it was.
         success: Whether the rollout reached ``t_final``.
         status: 0 if it reached ``t_final``, -1 if it failed (a key of
             :data:`STATUS_MESSAGES`).
@@ -66,26 +70,31 @@ class Rollout:
     a_d: np.ndarray
     e: np.ndarray
     de: np.ndarray
-    settings: dict = field(default_factory=dict)
+    settings: RolloutSettings = field(default_factory=RolloutSettings)
     success: bool = True
     status: int = 0
     message: str = STATUS_MESSAGES[0]
     saturated: np.ndarray | None = None
 
+    def __post_init__(self):
+        """Make the settings a typed record (a mapping is converted)."""
+        if not isinstance(self.settings, RolloutSettings):
+            self.settings = RolloutSettings.from_dict(self.settings or {})
+
     @property
     def engine(self) -> str:
         """Which loop ran: ``"cpp"`` (the compiled engine) or ``"numpy"``."""
-        return self.settings.get("engine", "numpy")
+        return self.settings.engine
 
     @property
     def dt(self) -> float:
         """The control (sampling) period [s]."""
-        return float(self.settings["dt"])
+        return float(self.settings.dt)
 
     @property
     def controller_name(self) -> str:
         """The controller's class name, e.g. ``"FIDC"``."""
-        return str(self.settings.get("controller", ""))
+        return self.settings.controller or ""
 
     def fail(self, message: str) -> None:
         """Mark the rollout failed (status -1) with ``message``."""
@@ -121,7 +130,7 @@ class Rollout:
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
         meta = {
-            "settings": self.settings,
+            "settings": self.settings.to_dict(),
             "success": self.success,
             "status": self.status,
             "message": self.message,

@@ -50,10 +50,21 @@ def test_settling_time_counts_the_last_excursion():
     assert metrics.settling_time(ro, 0.5) == [pytest.approx(61e-3)]
 
 
-def test_settling_time_none_if_it_ends_outside():
+def test_settling_time_is_nan_if_it_ends_outside():
+    """A numeric array: NaN, not None, where the joint has not settled;
+    the typed figures say so and metrics.json keeps its null."""
     e = np.full((10, 2), 0.1)
     e[:, 1] = 0.0
-    assert metrics.settling_time(_rollout(e), 1e-2) == [None, 0.0]
+    got = metrics.settling_time(_rollout(e), 1e-2)
+    assert got.dtype == float and np.isnan(got[0]) and got[1] == 0.0
+    joint = metrics.joint_metrics(_rollout(e))[0]
+    assert math.isnan(joint.settling_time["1e-2"])
+    assert not joint.settled("1e-2")
+    assert joint.to_dict()["settling_time"]["1e-2"] is None
+    assert joint["settling_time"]["1e-2"] is None
+    back = metrics.JointMetrics.from_dict(joint.to_dict())
+    assert math.isnan(back.settling_time["1e-2"])
+    assert back.rms_e == joint.rms_e
 
 
 def test_settling_time_rejects_bad_tolerance():
@@ -84,6 +95,8 @@ def test_joint_metrics_layout():
     tau = np.array([[2.0, 3.0], [1.0, 1.0], [0.0, 0.0]])
     joints = metrics.joint_metrics(_rollout(e, tau))
     assert len(joints) == 2
+    assert isinstance(joints[0], metrics.JointMetrics)
+    assert joints[0].saturation_fraction is None
     assert set(joints[0]) == {
         "tau0",
         "peak_abs_tau",

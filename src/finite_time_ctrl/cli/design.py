@@ -239,9 +239,8 @@ def _design_into(out, args) -> dict:
                 f"the verification rollout failed: {ro.message}; try a "
                 f"smaller --dt or a longer --settle"
             )
-        sim_T[dt] = np.array(
-            [np.inf if s is None else s for s in settling_time(ro, args.tol)]
-        )
+        T = settling_time(ro, args.tol)
+        sim_T[dt] = np.where(np.isnan(T), np.inf, T)
     bar.close()
     ro = simulate(robot, ctrl, trajectory, q0, t_final=t_final, dt=args.dt)
     # The hold shifts the sampled transient by O(dt); two periods remove

@@ -217,7 +217,7 @@ def _rows(study, members, joints, results, failed, status=-1, notes=None):
         ro = results.get(m["member"])
         figures = None
         if ro is not None and ro.success:
-            figures = joint_metrics(ro)
+            figures = [f.to_dict() for f in joint_metrics(ro)]
             ok, code, msg = True, 0, ro.message
         elif ro is not None:
             # The batch numbers its members from 0; the table has its own.

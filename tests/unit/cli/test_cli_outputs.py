@@ -70,8 +70,12 @@ def test_a_figure_that_is_not_finite_fails_the_run(
     real = metrics.joint_metrics
 
     def overflowing(rollout):
+        import dataclasses
+
         figures = real(rollout)
-        figures[1]["tau_rms_second_difference"] = float("inf")
+        figures[1] = dataclasses.replace(
+            figures[1], tau_rms_second_difference=float("inf")
+        )
         return figures
 
     monkeypatch.setattr(metrics, "joint_metrics", overflowing)
