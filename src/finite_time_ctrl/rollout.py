@@ -175,6 +175,66 @@ class Rollout:
             max_bytes = MAX_ROLLOUT_BYTES
         return cls(**read_rollout(path, _ARRAYS, max_bytes))
 
+    # -- notebooks -------------------------------------------------------
+    def _repr_html_(self) -> str:
+        """Show the rollout in a notebook: what ran, status, figures."""
+        from ._rollout_display import rollout_html
+
+        return rollout_html(self)
+
+    def plot(self, kind: str = "errors"):
+        """Return a figure of the rollout, one panel per joint.
+
+        Args:
+            kind: ``"errors"`` (|e| on a log axis) or ``"torques"``.
+
+        Returns:
+            A ``matplotlib.figure.Figure`` (made without pyplot: a
+            notebook shows it as the cell's value; ``fig.savefig(path)``
+            writes it).
+
+        Raises:
+            SettingError: If ``kind`` is unknown.
+        """
+        from .tracking_figures import tracking_figure
+
+        return tracking_figure(self, kind)
+
+    def to_dataframe(self):
+        """Return the samples as a tidy ``pandas.DataFrame``.
+
+        One row per sample and joint: ``t`` [s], ``joint`` (a category in
+        the robot's order), ``q``, ``q_d``, ``v``, ``v_d``, ``a_d``,
+        ``tau``, ``e``, ``de`` (and ``saturated`` when recorded). Units
+        are in ``df.attrs["units"]`` (rad, rad/s, N m; m, m/s, N for a
+        prismatic joint). Where nq != nv (continuous joints) ``q`` and
+        ``q_d`` are left out and ``df.attrs["note"]`` says why.
+        """
+        from ._rollout_table import rollout_dataframe
+
+        return rollout_dataframe(self)
+
+    def view(self, robot=None, **options):
+        """Return an inline replay of the rollout for a notebook.
+
+        A self-contained page in the output cell
+        (:func:`finite_time_ctrl.viewer.inline`): no server, and it plays
+        again when the saved notebook is reopened.
+
+        Args:
+            robot: The robot it was simulated on; found from the settings
+                if omitted (:func:`~finite_time_ctrl.viewer.robots.
+                robot_for_rollout`).
+            **options: Passed to :func:`~finite_time_ctrl.viewer.inline`.
+
+        Raises:
+            RobotNotFoundError: If the robot cannot be found; pass it.
+        """
+        from .viewer import inline
+        from .viewer.robots import robot_for_rollout
+
+        return inline(robot_for_rollout(self, robot), self, **options)
+
     def __repr__(self) -> str:
         """Summarise the rollout."""
         return (

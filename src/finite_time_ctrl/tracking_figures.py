@@ -1,7 +1,14 @@
-"""Figures of a tracking rollout: errors and torques per joint (Agg)."""
+"""Figures of a tracking rollout: errors and torques per joint.
+
+Figures are made with ``matplotlib.figure.Figure`` directly, never through
+pyplot: no backend is chosen for the process (a notebook keeps its
+inline one, a server stays headless) and nothing is left open.
+"""
 
 from __future__ import annotations
 
+import functools
+import io
 from pathlib import Path
 
 import numpy as np
@@ -11,17 +18,95 @@ from .outputs import atomic_write
 #: Smallest |e| drawn on the log axis: errors at rounding level (and exact
 #: zeros) sit on this floor instead of vanishing.
 ERROR_FLOOR = 1e-16
+#: The figures :func:`tracking_figure` draws.
+KINDS = ("errors", "torques")
 
 
-def tracking_figures(
-    rollout, out_dir, *, prefix="", fmt="png", dpi=100
-) -> list[Path]:
-    """Write the errors and torques of a rollout, one panel per joint.
+def new_figure(**kwargs):
+    """Return a Figure that a notebook shows once, as the cell's value.
+
+    A ``matplotlib.figure.Figure`` made without pyplot, so that pyplot's
+    inline backend does not draw it a second time, with a ``_repr_png_``
+    so that IPython draws it even before pyplot is imported.
+
+    Args:
+        **kwargs: ``Figure``'s (``figsize``, ``dpi``...).
+    """
+    return _shown_figure_class()(**kwargs)
+
+
+@functools.cache
+def _shown_figure_class():
+    from matplotlib.figure import Figure
+
+    class ShownFigure(Figure):
+        """A Figure with a PNG for IPython's display."""
+
+        def _repr_png_(self):
+            buf = io.BytesIO()
+            self.savefig(buf, format="png", bbox_inches="tight")
+            return buf.getvalue()
+
+    return ShownFigure
+
+
+def tracking_figure(rollout, kind: str = "errors"):
+    """Return one figure of a rollout, one panel per joint.
 
     ``errors`` plots |e| of every joint on a log axis, where finite-time
     convergence shows as a plunge and the sampling floor as a plateau;
     each joint has its own panel, so joints with identical curves cannot
     hide one another. ``torques`` plots each joint's torque in its panel.
+
+    Args:
+        rollout: The :class:`~finite_time_ctrl.Rollout`.
+        kind: ``"errors"`` or ``"torques"``.
+
+    Returns:
+        A ``matplotlib.figure.Figure`` (:func:`new_figure`).
+
+    Raises:
+        SettingError: If ``kind`` is not one of :data:`KINDS`.
+    """
+    from .exceptions import SettingError
+
+    if kind not in KINDS:
+        raise SettingError(
+            f"kind must be one of {', '.join(KINDS)}; got kind={kind!r}"
+        )
+    nv = rollout.tau.shape[1]
+    names = list(rollout.settings.get("joint_names") or [])[:nv]
+    names += [f"v{j}" for j in range(len(names), nv)]
+    plant = rollout.settings.get("robot") or rollout.settings.get("plant")
+    if isinstance(plant, dict):
+        plant = plant.get("class", "").rsplit(".", 1)[-1]
+    title = (
+        f"{plant or ''}: {rollout.controller_name}, "
+        f"dt={rollout.settings.get('dt')} s"
+    )
+    if kind == "errors":
+        values, label = np.maximum(np.abs(rollout.e), ERROR_FLOOR), "|e|"
+    else:
+        values, label = rollout.tau, "tau"
+    fig = new_figure(figsize=(8, 1.2 + 1.1 * nv))
+    axes = fig.subplots(nv, 1, sharex=True, squeeze=False)
+    for j, ax in enumerate(axes[:, 0]):
+        ax.plot(rollout.t, values[:, j], color=f"C{j % 10}", lw=1.0)
+        if kind == "errors":
+            ax.set_yscale("log")
+        ax.set_ylabel(f"{label} {names[j]}", fontsize=7)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("t [s]")
+    unit = "[rad or m]" if kind == "errors" else "[N m or N]"
+    fig.suptitle(f"{title}; {label} per joint {unit}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def tracking_figures(
+    rollout, out_dir, *, prefix="", fmt="png", dpi=100
+) -> list[Path]:
+    """Write the errors and torques of a rollout (:func:`tracking_figure`).
 
     Args:
         rollout: The :class:`~finite_time_ctrl.Rollout`.
@@ -33,39 +118,11 @@ def tracking_figures(
     Returns:
         The paths written: ``errors.<fmt>`` and ``torques.<fmt>``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    nv = rollout.tau.shape[1]
-    names = list(rollout.settings.get("joint_names") or [])[:nv]
-    names += [f"v{j}" for j in range(len(names), nv)]
-    title = (
-        f"{rollout.settings.get('plant', '')}: "
-        f"{rollout.controller_name}, dt={rollout.settings.get('dt')} s"
-    )
     paths = []
-    for kind, values, label in (
-        ("errors", np.maximum(np.abs(rollout.e), ERROR_FLOOR), "|e|"),
-        ("torques", rollout.tau, "tau"),
-    ):
-        fig, axes = plt.subplots(
-            nv, 1, sharex=True, figsize=(8, 1.2 + 1.1 * nv), squeeze=False
-        )
-        for j, ax in enumerate(axes[:, 0]):
-            ax.plot(rollout.t, values[:, j], color=f"C{j % 10}", lw=1.0)
-            if kind == "errors":
-                ax.set_yscale("log")
-            ax.set_ylabel(f"{label} {names[j]}", fontsize=7)
-            ax.grid(True, alpha=0.3)
-        axes[-1, 0].set_xlabel("t [s]")
-        unit = "[rad or m]" if kind == "errors" else "[N m or N]"
-        fig.suptitle(f"{title}; {label} per joint {unit}", fontsize=9)
-        fig.tight_layout()
+    for kind in KINDS:
+        fig = tracking_figure(rollout, kind)
         paths.append(out_dir / f"{prefix}{kind}.{fmt}")
         atomic_write(paths[-1], lambda f: fig.savefig(f, format=fmt, dpi=dpi))
-        plt.close(fig)
     return paths

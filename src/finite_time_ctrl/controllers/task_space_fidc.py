@@ -72,7 +72,7 @@ class TaskSpaceFIDC(Controller):
     Args:
         robot: Nominal robot model.
         frame: The frame tracked; the arm's tip
-            (:func:`~finite_time_ctrl.tip.tip_frame`) if omitted.
+            (:func:`~finite_time_ctrl.tip_frame.tip_frame`) if omitted.
         Kp: Task proportional gain, positive: scalar or one per axis
             [1/s^2 in units of m^(1-a1) or rad^(1-a1)].
         Kd: Task derivative gain, same forms.
@@ -128,7 +128,7 @@ class TaskSpaceFIDC(Controller):
     ):
         """Validate the gains (see the class docstring)."""
         super().__init__(robot)
-        from ..tip import tip_frame
+        from ..tip_frame import tip_frame
 
         self.frame = tip_frame(robot) if frame is None else str(frame)
         self._keep("_fid", kin.frame_id(robot, self.frame))
@@ -178,7 +178,7 @@ class TaskSpaceFIDC(Controller):
         it, seeded, so that a singular ``q`` cannot hide an axis): the
         plane of a planar arm.
         """
-        from ..tip import tip_frame
+        from ..tip_frame import tip_frame
 
         gains = dict(cls.default_gains)
         if robot.nv >= 6:

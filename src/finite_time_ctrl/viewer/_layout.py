@@ -86,6 +86,26 @@ def check_rollout(robot: Robot, label: str, rollout: Rollout) -> None:
         )
 
 
+def traced_frame(robot: Robot, rollouts) -> str:
+    """Return the frame whose path the viewer traces by default.
+
+    The frame of a Cartesian target: the one the first rollout's
+    task-space law tracks (its ``frame`` parameter), or the one ``ftc
+    track --frame`` recorded (``settings["cartesian"]["frame"]``); else
+    the arm's tip (:func:`~finite_time_ctrl.tip_frame.tip_frame`).
+    """
+    for r in rollouts:
+        s = r.settings
+        law = (s.get("pipeline") or {}).get("law") or {}
+        frame = (law.get("parameters") or {}).get("frame")
+        cartesian = s.get("cartesian")
+        if frame is None and isinstance(cartesian, dict):
+            frame = cartesian.get("frame")
+        if isinstance(frame, str) and robot.model.existFrame(frame):
+            return frame
+    return tip_frame(robot)
+
+
 @dataclass
 class Layout:
     """Actors in a scene, the frames each one shows, and the camera.
@@ -139,8 +159,7 @@ def build(
         speed: Simulation seconds per wall-clock second, > 0.
         ghost: Draw a translucent robot at ``q_d``.
         traces: Draw the end-effector paths, desired and actual.
-        ee_frame: Frame traced; the arm's tip
-            (:func:`~finite_time_ctrl.tip_frame.tip_frame`) if ``None``.
+        ee_frame: Frame traced; if ``None``, :func:`traced_frame`.
 
     Raises:
         ShapeError: If a rollout does not match the robot.
@@ -152,7 +171,7 @@ def build(
     for label, r in named.items():
         check_rollout(robot, label, r)
     frames = [_scene.frame_indices(r.t, fps, speed) for r in named.values()]
-    ee = ee_frame or tip_frame(robot)
+    ee = ee_frame or traced_frame(robot, named.values())
     # Frame one robot first: every point its geometry and tip reach.
     clouds = []
     for r, idx in zip(named.values(), frames):

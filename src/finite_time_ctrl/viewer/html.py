@@ -164,8 +164,8 @@ def export_html(
             again).
         traces: Draw the end-effector paths, desired (white) and actual
             (magenta).
-        ee_frame: Frame whose path is traced; by default the body frame
-            farthest from the base at the neutral configuration.
+        ee_frame: Frame whose path is traced; by default the frame a
+            task-space law tracks, else the arm's tip.
         title: Page title and caption; by default the labels.
 
     Returns:
@@ -176,6 +176,39 @@ def export_html(
         ModelError: If the robot has no URDF or a mesh is missing, or
             ``ee_frame`` is not one of its frames.
         SettingError: If ``fps``, ``speed`` or ``ghost`` is invalid.
+    """
+    page = page_html(
+        robot,
+        rollouts,
+        fps=fps,
+        speed=speed,
+        ghost=ghost,
+        traces=traces,
+        ee_frame=ee_frame,
+        title=title,
+    )
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # Atomic: a page interrupted or failed half-way never replaces one
+    # that plays.
+    return atomic_write_text(path, page)
+
+
+def page_html(
+    robot: Robot,
+    rollouts,
+    *,
+    fps: float = 30.0,
+    speed: float = 1.0,
+    ghost="auto",
+    traces: bool = True,
+    ee_frame: str | None = None,
+    title: str | None = None,
+) -> str:
+    """Return the self-contained page of :func:`export_html` as text.
+
+    The same arguments and errors as :func:`export_html`, without the
+    file; :func:`~finite_time_ctrl.viewer.inline` puts it in a notebook.
     """
     if ghost == "auto":
         ghost = mesh_bytes(robot) <= GHOST_MESH_BUDGET
@@ -213,12 +246,7 @@ def export_html(
         "traces": bool(traces),
     }
     title = title or f"{robot.name}: {' | '.join(labels)}"
-    page = render_page(window.state.commands(), info, title)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Atomic: a page interrupted or failed half-way never replaces one
-    # that plays.
-    return atomic_write_text(path, page)
+    return render_page(window.state.commands(), info, title)
 
 
 def _gzip_b64(data: bytes) -> str:
