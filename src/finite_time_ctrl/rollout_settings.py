@@ -124,7 +124,9 @@ class RolloutSettings(MutableMapping):
             if name == "batch":
                 if value is None:
                     continue
-                value = value.to_dict() if isinstance(value, BatchInfo) else value
+                value = (
+                    value.to_dict() if isinstance(value, BatchInfo) else value
+                )
             out[name] = value
         out.update(self.extra)
         return out
@@ -141,7 +143,9 @@ class RolloutSettings(MutableMapping):
             if key == "batch":
                 if value is None:
                     raise KeyError(key)
-                return value.to_dict() if isinstance(value, BatchInfo) else value
+                return (
+                    value.to_dict() if isinstance(value, BatchInfo) else value
+                )
             return value
         return self.extra[key]
 

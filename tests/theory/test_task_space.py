@@ -14,7 +14,6 @@ closed loop.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import finite_time_ctrl as ftc
@@ -44,8 +43,9 @@ def panda():
 def test_task_acceleration_is_homogeneous(a1, ur5, rng):
     """f(eps^r1 e, eps^r2 de) = eps^(k + r2) f(e, de), k + r1 = r2;
     rtol 1e-9 as for the joint-space law (round-off is ~1e-15)."""
-    law = TaskSpaceFIDC(ur5, frame="tool0", Kp=[7, 3, 5, 2, 4, 6],
-                        Kd=[4, 2, 3, 1, 2, 3], a1=a1)
+    law = TaskSpaceFIDC(
+        ur5, frame="tool0", Kp=[7, 3, 5, 2, 4, 6], Kd=[4, 2, 3, 1, 2, 3], a1=a1
+    )
     k = law.homogeneity_degree
     r1, r2 = law.homogeneity_weights
     assert k == pytest.approx(a1 - 1) and r2 == pytest.approx(k + r1)
@@ -76,8 +76,9 @@ def _error_rate(law, q, v, q_d, v_d, a_d, qdd, h):
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
-def test_the_plant_realises_the_commanded_task_acceleration(name, rng,
-                                                             request):
+def test_the_plant_realises_the_commanded_task_acceleration(
+    name, rng, request
+):
     """With the exact model, d/dt de = -Kp Sig(e)^a1 - Kd Sig(de)^a2 on
     every task axis. de is differentiated numerically (h = 1e-5 s: the
     O(h^2) truncation and the O(1e-16 / h) round-off both stay below
@@ -85,8 +86,7 @@ def test_the_plant_realises_the_commanded_task_acceleration(name, rng,
     robot = request.getfixturevalue(name)
     law = TaskSpaceFIDC(robot, frame=FRAMES[name], Kp=40, Kd=20, a1=0.6)
     for _ in range(5):
-        q_d = robot.integrate(POSTURES[name], rng.uniform(-0.2, 0.2,
-                                                          robot.nv))
+        q_d = robot.integrate(POSTURES[name], rng.uniform(-0.2, 0.2, robot.nv))
         q = robot.integrate(q_d, rng.uniform(-0.05, 0.05, robot.nv))
         v_d, v, a_d = rng.uniform(-0.5, 0.5, (3, robot.nv))
         tau = law.torque(q, v, q_d, v_d, a_d)
@@ -100,10 +100,24 @@ def test_the_plant_realises_the_commanded_task_acceleration(name, rng,
 def test_the_posture_acts_in_the_null_space_only(panda, rng):
     """Changing the posture gains changes the joint acceleration of the
     redundant Panda but not its task acceleration J qdd + dJ qd."""
-    soft = TaskSpaceFIDC(panda, frame="panda_hand_tcp", Kp=40, Kd=20,
-                         a1=0.5, Kp_null=1.0, Kd_null=1.0)
-    stiff = TaskSpaceFIDC(panda, frame="panda_hand_tcp", Kp=40, Kd=20,
-                          a1=0.5, Kp_null=400.0, Kd_null=40.0)
+    soft = TaskSpaceFIDC(
+        panda,
+        frame="panda_hand_tcp",
+        Kp=40,
+        Kd=20,
+        a1=0.5,
+        Kp_null=1.0,
+        Kd_null=1.0,
+    )
+    stiff = TaskSpaceFIDC(
+        panda,
+        frame="panda_hand_tcp",
+        Kp=40,
+        Kd=20,
+        a1=0.5,
+        Kp_null=400.0,
+        Kd_null=40.0,
+    )
     model, data = panda.model, panda.model.createData()
     fid = kin.frame_id(panda, "panda_hand_tcp")
     q_d = POSTURES["panda"]
@@ -136,13 +150,20 @@ def _start(law, e0):
 
 
 def _task_settling(law, e0, tol, dt, t_final):
-    ro = ftc.simulate(law.robot, law, Constant(SET_POINT), _start(law, e0),
-                      t_final=t_final, dt=dt)
+    ro = ftc.simulate(
+        law.robot,
+        law,
+        Constant(SET_POINT),
+        _start(law, e0),
+        t_final=t_final,
+        dt=dt,
+    )
     p, _ = kin.poses(law.robot, law.frame, ro.q)
     p_d, _ = kin.poses(law.robot, law.frame, SET_POINT[None])
     inside = np.abs(p[:, [0, 2]] - p_d[0, [0, 2]]) < tol
-    last_out = [np.flatnonzero(~c)[-1] + 1 if (~c).any() else 0
-                for c in inside.T]
+    last_out = [
+        np.flatnonzero(~c)[-1] + 1 if (~c).any() else 0 for c in inside.T
+    ]
     assert inside[-1].all()
     return ro.t[last_out]
 
@@ -150,8 +171,9 @@ def _task_settling(law, e0, tol, dt, t_final):
 def test_task_settling_time_scales_under_dilation(paper_arm):
     """T(eps^r1 e0) = eps^(-k) T(e0) with tol and dt dilated too, as for
     the joint-space law; times agree within 3 sampling periods."""
-    law = TaskSpaceFIDC(paper_arm, frame="tool", Kp=50, Kd=25, a1=0.5,
-                        axes=("x", "z"))
+    law = TaskSpaceFIDC(
+        paper_arm, frame="tool", Kp=50, Kd=25, a1=0.5, axes=("x", "z")
+    )
     k = law.homogeneity_degree
     r1 = law.homogeneity_weights[0]
     e0, tol, dt = np.array([0.06, -0.04]), 1e-4, 1e-3
@@ -159,7 +181,10 @@ def test_task_settling_time_scales_under_dilation(paper_arm):
     for eps in (0.5, 2.0):
         dt_eps = eps ** (-k) * dt
         T_eps = _task_settling(
-            law, eps**r1 * e0, eps**r1 * tol, dt_eps,
+            law,
+            eps**r1 * e0,
+            eps**r1 * tol,
+            dt_eps,
             round(1.0 * eps ** (-k) / dt_eps) * dt_eps,
         )
         np.testing.assert_allclose(T_eps, eps ** (-k) * T, atol=3 * dt_eps)

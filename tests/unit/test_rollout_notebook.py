@@ -23,8 +23,7 @@ def arm():
 @pytest.fixture(scope="module")
 def rollout(arm):
     ctrl = paper_controllers(arm)["FIDC"]
-    return ftc.simulate(arm, ctrl, PaperTrajectory(), Q0, t_final=0.3,
-                        dt=1e-3)
+    return ftc.simulate(arm, ctrl, PaperTrajectory(), Q0, t_final=0.3, dt=1e-3)
 
 
 def test_rich_display_says_what_ran_and_how_it_ended(rollout):
@@ -40,9 +39,13 @@ def test_rich_display_says_what_ran_and_how_it_ended(rollout):
 
 
 def test_rich_display_escapes_what_the_rollout_holds(rollout):
-    other = ftc.Rollout(**{k: getattr(rollout, k) for k in (
-        "t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")},
-        settings=rollout.settings.copy())
+    other = ftc.Rollout(
+        **{
+            k: getattr(rollout, k)
+            for k in ("t", "q", "v", "tau", "q_d", "v_d", "a_d", "e", "de")
+        },
+        settings=rollout.settings.copy(),
+    )
     other.settings.controller = "<script>alert(1)</script>"
     other.fail("diverged <b>here</b>")
     text = other._repr_html_()
@@ -67,8 +70,18 @@ def test_to_dataframe_is_tidy_with_units(rollout):
     df = rollout.to_dataframe()
     n, nv = rollout.tau.shape
     assert len(df) == n * nv
-    assert list(df.columns) == ["t", "joint", "q", "q_d", "v", "v_d",
-                                "a_d", "tau", "e", "de"]
+    assert list(df.columns) == [
+        "t",
+        "joint",
+        "q",
+        "q_d",
+        "v",
+        "v_d",
+        "a_d",
+        "tau",
+        "e",
+        "de",
+    ]
     for j, name in enumerate(rollout.settings.joint_names):
         one = df[df.joint == name]
         np.testing.assert_array_equal(one.e.to_numpy(), rollout.e[:, j])
@@ -79,8 +92,18 @@ def test_to_dataframe_is_tidy_with_units(rollout):
 
 def test_to_dataframe_leaves_out_q_when_nq_differs_from_nv():
     z2, z3 = np.zeros((4, 2)), np.zeros((4, 3))
-    ro = ftc.Rollout(t=np.arange(4.0), q=z3, v=z2, tau=z2, q_d=z3, v_d=z2,
-                     a_d=z2, e=z2, de=z2, settings={"joint_names": ["a", "b"]})
+    ro = ftc.Rollout(
+        t=np.arange(4.0),
+        q=z3,
+        v=z2,
+        tau=z2,
+        q_d=z3,
+        v_d=z2,
+        a_d=z2,
+        e=z2,
+        de=z2,
+        settings={"joint_names": ["a", "b"]},
+    )
     df = ro.to_dataframe()
     assert "q" not in df.columns and "nq=3" in df.attrs["note"]
 
@@ -88,8 +111,9 @@ def test_to_dataframe_leaves_out_q_when_nq_differs_from_nv():
 def test_inline_viewer_is_a_sandboxed_self_contained_frame(arm, rollout):
     view = rollout.view(arm, height=300)
     out = view._repr_html_()
-    assert out.startswith("<iframe class='ftc-inline-viewer' "
-                          "sandbox='allow-scripts'")
+    assert out.startswith(
+        "<iframe class='ftc-inline-viewer' sandbox='allow-scripts'"
+    )
     assert "height:300px" in out
     page = html.unescape(re.search(r'srcdoc="([^"]*)"', out)[1])
     assert page == view.page and page.startswith("<!DOCTYPE html>")

@@ -14,9 +14,23 @@ from finite_time_ctrl.trajectories import PaperTrajectory
 
 #: The keys of a simulate() rollout's settings in this release's files.
 KEYS = [
-    "dt", "t_final", "saturate", "record_every", "engine", "engine_reason",
-    "robot", "plant", "plant_urdf", "plant_package_dirs", "joint_names",
-    "q0", "v0", "controller", "controller_repr", "pipeline", "disturbance",
+    "dt",
+    "t_final",
+    "saturate",
+    "record_every",
+    "engine",
+    "engine_reason",
+    "robot",
+    "plant",
+    "plant_urdf",
+    "plant_package_dirs",
+    "joint_names",
+    "q0",
+    "v0",
+    "controller",
+    "controller_repr",
+    "pipeline",
+    "disturbance",
     "trajectory",
 ]
 
@@ -25,8 +39,9 @@ KEYS = [
 def rollout():
     arm = ftc.load_robot("paper_2dof")
     ctrl = paper_controllers(arm)["FIDC"]
-    return ftc.simulate(arm, ctrl, PaperTrajectory(), Q0, t_final=0.05,
-                        dt=1e-3)
+    return ftc.simulate(
+        arm, ctrl, PaperTrajectory(), Q0, t_final=0.05, dt=1e-3
+    )
 
 
 def test_settings_are_typed_and_read_as_the_dict(rollout):
@@ -41,8 +56,14 @@ def test_settings_are_typed_and_read_as_the_dict(rollout):
 def test_a_batch_member_knows_where_it_sat():
     arm = ftc.load_robot("paper_2dof")
     ctrl = paper_controllers(arm)["FIDC"]
-    batch = ftc.simulate_batch(arm, ctrl, PaperTrajectory(),
-                               np.tile(Q0, (2, 1)), t_final=0.01, dt=1e-3)
+    batch = ftc.simulate_batch(
+        arm,
+        ctrl,
+        PaperTrajectory(),
+        np.tile(Q0, (2, 1)),
+        t_final=0.01,
+        dt=1e-3,
+    )
     info = batch[1].settings.batch
     assert isinstance(info, BatchInfo) and info.member == 1 and info.size == 2
     assert batch[1].settings["batch"] == info.to_dict()
@@ -55,21 +76,35 @@ def test_save_and_load_keep_the_json_and_the_extras(rollout, tmp_path):
     finally:
         del rollout.settings["gains"]
     assert back.settings.extra == {"gains": {"Kp": [50.0, 40.0]}}
-    assert back.settings.to_dict() == {**rollout.settings,
-                                       "gains": {"Kp": [50.0, 40.0]}}
+    assert back.settings.to_dict() == {
+        **rollout.settings,
+        "gains": {"Kp": [50.0, 40.0]},
+    }
     assert isinstance(back.settings.dt, float)
 
 
 def test_a_file_written_before_loads_and_writes_back_the_same(tmp_path):
     """A rollout saved by 0.1: the plant was a name, there was no engine,
     pipeline or joint names. It loads; absent keys stay absent."""
-    old = {"dt": 1e-3, "t_final": 0.002, "controller": "FIDC",
-           "plant": "paper_2dof", "q0": [0.0, 0.0], "substeps": 1}
-    meta = {"settings": old, "success": True, "status": 0,
-            "message": "the rollout reached t_final", "format": 1}
+    old = {
+        "dt": 1e-3,
+        "t_final": 0.002,
+        "controller": "FIDC",
+        "plant": "paper_2dof",
+        "q0": [0.0, 0.0],
+        "substeps": 1,
+    }
+    meta = {
+        "settings": old,
+        "success": True,
+        "status": 0,
+        "message": "the rollout reached t_final",
+        "format": 1,
+    }
     z = np.zeros((3, 2))
-    arrays = dict(t=np.arange(3) * 1e-3, q=z, v=z, tau=z, q_d=z, v_d=z,
-                  a_d=z, e=z, de=z)
+    arrays = dict(
+        t=np.arange(3) * 1e-3, q=z, v=z, tau=z, q_d=z, v_d=z, a_d=z, e=z, de=z
+    )
     np.savez(tmp_path / "old.npz", meta=np.array(json.dumps(meta)), **arrays)
     ro = ftc.Rollout.load(tmp_path / "old.npz")
     assert ro.settings == old and dict(ro.settings) == old
@@ -81,8 +116,18 @@ def test_a_file_written_before_loads_and_writes_back_the_same(tmp_path):
 
 def test_a_dict_given_to_rollout_becomes_the_record():
     z = np.zeros((2, 1))
-    ro = ftc.Rollout(t=np.arange(2.0), q=z, v=z, tau=z, q_d=z, v_d=z, a_d=z,
-                     e=z, de=z, settings={"dt": 0.5, "mine": 1})
+    ro = ftc.Rollout(
+        t=np.arange(2.0),
+        q=z,
+        v=z,
+        tau=z,
+        q_d=z,
+        v_d=z,
+        a_d=z,
+        e=z,
+        de=z,
+        settings={"dt": 0.5, "mine": 1},
+    )
     assert isinstance(ro.settings, RolloutSettings)
     assert ro.dt == 0.5 and ro.settings.extra == {"mine": 1}
     assert dict(ro.settings) == {"dt": 0.5, "mine": 1}

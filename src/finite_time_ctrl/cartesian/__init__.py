@@ -13,7 +13,8 @@ with a :class:`SingularityReport`.
 
 from ._kinematics import AXES, poses
 from .circle import Circle
-from .errors import frame_errors
+from .errors import FrameErrors, frame_errors
+from .figures import cartesian_figures, error_figure, path_figure
 from .ik import IKResult, joint_reference
 from .pose_path import PosePath, Poses
 from .pose_samples import PoseSamples
@@ -26,14 +27,18 @@ from .singularity import (
 __all__ = [
     "AXES",
     "Circle",
+    "FrameErrors",
     "IKResult",
     "MIN_MANIPULABILITY",
     "PosePath",
     "PoseSamples",
     "Poses",
     "SingularityReport",
+    "cartesian_figures",
+    "error_figure",
     "frame_errors",
     "joint_reference",
+    "path_figure",
     "poses",
     "singularity_report",
 ]

@@ -10,12 +10,12 @@ from . import _kinematics as kin
 
 
 class FrameErrors(NamedTuple):
-    """A frame's distance from its target at the samples of a rollout.
+    r"""A frame's distance from its target at the samples of a rollout.
 
     Attributes:
         t: Sample times, shape (N,) [s].
         position: Position error :math:`p - p_d`, world frame, (N, 3) [m].
-        orientation: Orientation error :math:`\\log_3(R_d^T R)`, in the
+        orientation: Orientation error :math:`\log_3(R_d^T R)`, in the
             frame, (N, 3) [rad].
     """
 

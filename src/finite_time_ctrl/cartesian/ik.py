@@ -56,7 +56,7 @@ END_KNOTS = 8
 
 @dataclass(frozen=True)
 class IKResult:
-    """The joint reference of a Cartesian target and how well it fits.
+    r"""The joint reference of a Cartesian target and how well it fits.
 
     Attributes:
         trajectory: The joint reference (a cubic spline through the knots),
@@ -68,7 +68,7 @@ class IKResult:
             knots, shape (K,) [m].
         orientation_error: Angle between the frame and the path at the
             knots, shape (K,) [rad].
-        manipulability: :math:`\\sqrt{\\det(J J^T)}` at the knots, (K,).
+        manipulability: :math:`\sqrt{\det(J J^T)}` at the knots, (K,).
         orientation: Whether the orientation was tracked (else position
             only).
     """
@@ -166,7 +166,13 @@ def joint_reference(
     # The first knot: from the guess, position limits only.
     task.set_target(pin.SE3(target_R[0], target_p[0]))
     q = _newton(
-        solve, q, [task], [config_limit], 1.0, START_STEPS, tolerance,
+        solve,
+        q,
+        [task],
+        [config_limit],
+        1.0,
+        START_STEPS,
+        tolerance,
         lambda x: _errors(model, data, fid, x, target_p[0], target_R[0]),
     )
     errors = _errors(model, data, fid, q, target_p[0], target_R[0])
@@ -187,10 +193,17 @@ def joint_reference(
         if k:
             task.set_target(pin.SE3(target_R[k], target_p[k]))
             q = _knot(
-                solve, q, task, posture_task, config_limit, budget(q, h),
-                tolerance, orientation,
-                lambda x: _errors(model, data, fid, x, target_p[k],
-                                  target_R[k]),
+                solve,
+                q,
+                task,
+                posture_task,
+                config_limit,
+                budget(q, h),
+                tolerance,
+                orientation,
+                lambda x: _errors(
+                    model, data, fid, x, target_p[k], target_R[k]
+                ),
             )
         pos_err[k], rot_err[k] = _errors(
             model, data, fid, q, target_p[k], target_R[k]
@@ -199,7 +212,11 @@ def joint_reference(
         w[k] = kin.manipulability(J)
         if w[k] < min_manipulability:
             report = singularity_report(
-                robot, frame, q, rows=rows, threshold=min_manipulability,
+                robot,
+                frame,
+                q,
+                rows=rows,
+                threshold=min_manipulability,
                 t=times[k],
             )
             raise SingularityError(
@@ -207,8 +224,16 @@ def joint_reference(
             )
         if max(pos_err[k], rot_err[k] if orientation else 0) > tolerance:
             raise IKError(
-                _stopped(robot, frame, times[k], q, Q[k - 1], h, pos_err[k],
-                         rot_err[k])
+                _stopped(
+                    robot,
+                    frame,
+                    times[k],
+                    q,
+                    Q[k - 1],
+                    h,
+                    pos_err[k],
+                    rot_err[k],
+                )
                 + _near_singular(robot, frame, q, rows, w[k], w[0], times[k])
             )
         Q[k] = q
@@ -266,7 +291,11 @@ def _solver(pink, Configuration, model, data, solver):
     def solve(q, tasks, limits, step):
         configuration = Configuration(model, data, q, copy_data=False)
         v = pink.solve_ik(
-            configuration, tasks, step, solver=solver, limits=list(limits),
+            configuration,
+            tasks,
+            step,
+            solver=solver,
+            limits=list(limits),
             safety_break=False,
         )
         return pin.integrate(model, q, v * step)

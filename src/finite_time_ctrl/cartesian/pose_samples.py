@@ -151,8 +151,10 @@ def _rotations(rotations, k) -> np.ndarray:
                 "pose's (qx, qy, qz, qw) is a unit quaternion (to 1e-6)"
             )
         return np.array(
-            [pin.Quaternion(*np.roll(x / np.linalg.norm(x), 1)).matrix()
-             for x in R]
+            [
+                pin.Quaternion(*np.roll(x / np.linalg.norm(x), 1)).matrix()
+                for x in R
+            ]
         )
     if R.shape != (k, 3, 3):
         raise ShapeError(
@@ -189,7 +191,6 @@ def _read_npz(path, max_bytes):
         pose = np.asarray(archive.read(pose), dtype=float)
     if pose.shape[0] != t.shape[0]:
         raise ShapeError(
-            f"{path}: t has {t.shape[0]} samples but pose has "
-            f"{pose.shape[0]}"
+            f"{path}: t has {t.shape[0]} samples but pose has {pose.shape[0]}"
         )
     return t, pose

@@ -34,12 +34,12 @@ MIN_MANIPULABILITY = 1e-3
 
 @dataclass(frozen=True)
 class SingularityReport:
-    """Where a frame's task Jacobian is (close to) singular.
+    r"""Where a frame's task Jacobian is (close to) singular.
 
     Attributes:
         frame: The frame's name.
         t: Time of the configuration [s], or None.
-        manipulability: :math:`\\sqrt{\\det(J J^T)}` of the task rows.
+        manipulability: :math:`\sqrt{\det(J J^T)}` of the task rows.
         threshold: The threshold it fell below.
         sigma_min: The smallest singular value of the task Jacobian.
         direction: The task direction lost, unit vector over ``axes``.
@@ -63,9 +63,7 @@ class SingularityReport:
     @property
     def message(self) -> str:
         """One paragraph that says what happened and what to do."""
-        return (
-            f"{self.facts}. {ADVICE}, or lower min_manipulability"
-        )
+        return f"{self.facts}. {ADVICE}, or lower min_manipulability"
 
     @property
     def facts(self) -> str:

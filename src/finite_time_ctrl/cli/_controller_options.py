@@ -7,6 +7,7 @@ comma list of nv numbers.
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from pathlib import Path
@@ -164,6 +165,12 @@ def build_controller(args, robot, q_start):
             f"gains are {', '.join(cls.gain_names)}"
         )
     gains.update(given)
+    frame = getattr(args, "frame", None)
+    if (
+        frame is not None
+        and "frame" in inspect.signature(cls.__init__).parameters
+    ):
+        gains["frame"] = frame  # a task-space law tracks --frame
     return cls(robot, **gains)
 
 

@@ -6,6 +6,11 @@ import json
 import math
 from pathlib import Path
 
+from ._cartesian import (
+    add_cartesian_options,
+    cartesian_outputs,
+    cartesian_reference,
+)
 from ._controller_options import (
     add_controller_options,
     add_stage_options,
@@ -76,6 +81,7 @@ def add_parser(sub) -> None:
     add_controller_options(p)
     add_stage_options(p)
     add_reference_options(p)
+    add_cartesian_options(p)
     p.add_argument(
         "--t-final", type=float, default=2.0, help="duration [s] (default 2)"
     )
@@ -230,7 +236,9 @@ def _rollout_into(out, args):
         ),
     )
     center, span = center_and_span(robot)
-    trajectory = reference(args, robot, center, span)
+    trajectory, target = cartesian_reference(args, robot, center)
+    if trajectory is None:
+        trajectory = reference(args, robot, center, span)
     q_ref0 = trajectory(trajectory.t_start).q
     controller = _sampled_damping(
         args, robot, build_controller(args, robot, q_ref0)
@@ -279,6 +287,8 @@ def _rollout_into(out, args):
     name = controller.label
     report = metrics_document({name: rollout}, {name: controller})
     report["robot"] = {"name": robot.name, "nq": robot.nq, "nv": robot.nv}
+    if target is not None:
+        cartesian_outputs(out, args, robot, rollout, target, report)
     out.write_text("metrics.json", json.dumps(report, indent=2))
     rollout.save(out.path("rollout.npz"))
     out.add("rollout.npz")
@@ -385,6 +395,7 @@ def _check_numbers(args) -> None:
         checks.append(
             ("--friction", args.friction, ">= 0 [N m s/rad]", lambda x: x >= 0)
         )
+    checks.append(("--ik-dt", args.ik_dt, "> 0 [s]", lambda x: x > 0))
     for option, value, want, ok in checks:
         if not math.isfinite(value) or (ok is not None and not ok(value)):
             raise SettingError(

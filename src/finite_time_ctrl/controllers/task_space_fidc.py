@@ -135,9 +135,10 @@ class TaskSpaceFIDC(Controller):
         rows = kin.axis_rows(kin.AXES if axes is None else axes)
         m = rows.size
         if m > robot.nv:
+            names = ", ".join(kin.AXES[r] for r in rows)
             raise SettingError(
-                f"the task has {m} axes ({', '.join(kin.AXES[r] for r in rows)})"
-                f" but {robot.name!r} has nv={robot.nv} joints; choose at "
+                f"the task has {m} axes ({names}) but {robot.name!r} has "
+                f"nv={robot.nv} joints; choose at "
                 f"most {robot.nv} with axes=, e.g. axes=('x', 'y')"
             )
         self.axes = tuple(kin.AXES[r] for r in rows)
@@ -225,17 +226,23 @@ class TaskSpaceFIDC(Controller):
         """Return one state's task error, rate and desired acceleration.
 
         Args:
-            q, v: The state, shapes (nq,), (nv,).
-            q_d, v_d, a_d: The reference, shapes (nq,), (nv,), (nv,).
+            q: The configuration, shape (nq,).
+            v: The velocity, shape (nv,).
+            q_d: The desired configuration, shape (nq,).
+            v_d: The desired velocity, shape (nv,).
+            a_d: The desired acceleration, shape (nv,).
 
         Returns:
-            ``(e, de, a_task)`` on all six axes, each shape (6,), and the
-            frame's rotation R (3, 3) at ``q``.
+            ``(e, de, a_task)`` on all six axes, each shape (6,).
         """
+        return self._task_state(q, v, q_d, v_d, a_d)[:3]
+
+    def _task_state(self, q, v, q_d, v_d, a_d):
+        """Return ``(e, de, a_task, drift)``, drift = dJ/dt v (6,)."""
         model, fid = self.robot.model, self._fid
         data = self._workspace()
         zero = np.zeros(self.robot.nv)
-        p, R, dp, w, _, _ = kin.state(model, data, fid, q, v, zero)
+        p, R, dp, w, ddp0, dw0 = kin.state(model, data, fid, q, v, zero)
         p_d, R_d, dp_d, w_d, ddp_d, dw_d = kin.state(
             model, data, fid, q_d, v_d, a_d
         )
@@ -244,10 +251,8 @@ class TaskSpaceFIDC(Controller):
         e_w = w - w_d_here
         e = np.concatenate([p - p_d, pin.log3(Re)])
         de = np.concatenate([dp - dp_d, e_w])
-        a_task = np.concatenate(
-            [ddp_d, Re.T @ dw_d - np.cross(e_w, w_d_here)]
-        )
-        return e, de, a_task
+        a_task = np.concatenate([ddp_d, Re.T @ dw_d - np.cross(e_w, w_d_here)])
+        return e, de, a_task, np.concatenate([ddp0, dw0])
 
     def batch_torques(
         self, q, v, q_d, v_d, a_d, state=None, *, t=0.0, dt=None, w=None
@@ -265,11 +270,11 @@ class TaskSpaceFIDC(Controller):
         data = self._workspace()
         U = np.empty((q.shape[0], self.robot.nv))
         for i in range(q.shape[0]):
-            e, de, a_task = self.task_errors(q[i], v[i], q_d[i], v_d[i], a_d[i])
+            e, de, a_task, drift = self._task_state(
+                q[i], v[i], q_d[i], v_d[i], a_d[i]
+            )
             x_cmd = self.task_acceleration(e[rows], de[rows], a_task[rows])
-            zero = np.zeros(self.robot.nv)
-            *_, ddp0, dw0 = kin.state(model, data, fid, q[i], v[i], zero)
-            drift = np.concatenate([ddp0, dw0])[rows]
+            drift = drift[rows]
             J = kin.jacobian(model, data, fid, q[i])[rows]
             self._check_rank(J, q[i], t)
             M = pin.crba(model, data, q[i])

@@ -45,7 +45,7 @@ class InlineViewer:
         return (
             f"<iframe class='ftc-inline-viewer' sandbox='allow-scripts' "
             f"style='width:100%; height:{self.height}px; border:0' "
-            f"srcdoc=\"{_html.escape(self.page, quote=True)}\"></iframe>"
+            f'srcdoc="{_html.escape(self.page, quote=True)}"></iframe>'
         )
 
     def save(self, path):
@@ -79,7 +79,7 @@ class LiveFrame:
         return (
             f"<iframe class='ftc-live-viewer' "
             f"style='width:100%; height:{self.height}px; border:0' "
-            f"src=\"{_html.escape(self.url, quote=True)}\"></iframe>"
+            f'src="{_html.escape(self.url, quote=True)}"></iframe>'
         )
 
     def __repr__(self) -> str:

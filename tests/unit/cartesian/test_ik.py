@@ -20,16 +20,18 @@ from .conftest import FRAMES, POSTURES
 
 def _circle(robot, name, t_end=np.inf):
     p, R = poses(robot, FRAMES[name], POSTURES[name][None])
-    return Circle.starting_at(p[0], R[0], 0.05, 0.5, normal=(1, 0, 0),
-                              t_end=t_end)
+    return Circle.starting_at(
+        p[0], R[0], 0.05, 0.5, normal=(1, 0, 0), t_end=t_end
+    )
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
 def test_knots_are_on_the_path_within_the_limits(name, request):
     robot = request.getfixturevalue(name)
     path = _circle(robot, name)
-    ik = joint_reference(robot, FRAMES[name], path, POSTURES[name],
-                         t_final=0.4)
+    ik = joint_reference(
+        robot, FRAMES[name], path, POSTURES[name], t_final=0.4
+    )
     assert ik.position_error.max() <= TOLERANCE
     assert ik.orientation_error.max() <= TOLERANCE
     h = np.diff(ik.times)
@@ -66,10 +68,12 @@ def test_between_knots_the_spline_stays_on_the_path(ur5):
 def test_the_posture_task_keeps_a_redundant_arm_near_its_posture(panda):
     path = _circle(panda, "panda")
     kw = dict(t_final=1.0, dt=0.01)
-    held = joint_reference(panda, FRAMES["panda"], path, POSTURES["panda"],
-                           **kw)
-    free = joint_reference(panda, FRAMES["panda"], path, POSTURES["panda"],
-                           posture_cost=0.0, **kw)
+    held = joint_reference(
+        panda, FRAMES["panda"], path, POSTURES["panda"], **kw
+    )
+    free = joint_reference(
+        panda, FRAMES["panda"], path, POSTURES["panda"], posture_cost=0.0, **kw
+    )
     drift = np.abs(held.q - held.q[0]).max()
     assert drift < np.abs(free.q - free.q[0]).max()
     assert held.position_error.max() <= TOLERANCE
@@ -87,8 +91,14 @@ def test_a_path_into_the_stretched_arm_names_the_elbow(ur5):
 def test_below_the_threshold_is_a_singularity_report(ur5):
     path = _circle(ur5, "ur5")
     with pytest.raises(SingularityError, match="manipulability") as info:
-        joint_reference(ur5, "tool0", path, POSTURES["ur5"], t_final=0.1,
-                        min_manipulability=0.5)
+        joint_reference(
+            ur5,
+            "tool0",
+            path,
+            POSTURES["ur5"],
+            t_final=0.1,
+            min_manipulability=0.5,
+        )
     report = info.value.report
     assert report.t == 0.0 and report.manipulability < 0.5
     assert report.joint in ur5.velocity_names

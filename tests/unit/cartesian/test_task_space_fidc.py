@@ -94,8 +94,9 @@ def test_the_circle_is_tracked_to_the_sampling_floor(ur5):
     path = Circle.starting_at(p[0], R[0], 0.05, 0.5, normal=(1, 0, 0))
     ik = joint_reference(ur5, "tool0", path, POSTURES["ur5"], t_final=0.3)
     ref = ik.trajectory(0.0)
-    ro = ftc.simulate(ur5, _law(ur5), ik.trajectory, ref.q, ref.v,
-                      t_final=0.3, dt=1e-3)
+    ro = ftc.simulate(
+        ur5, _law(ur5), ik.trajectory, ref.q, ref.v, t_final=0.3, dt=1e-3
+    )
     err = frame_errors(ro, ur5, "tool0", path)
     assert err.position_norm.max() <= 1e-6
     assert err.orientation_norm.max() <= 1e-5
