@@ -214,27 +214,6 @@ class Rollout:
 
         return rollout_dataframe(self)
 
-    def view(self, robot=None, **options):
-        """Return an inline replay of the rollout for a notebook.
-
-        A self-contained page in the output cell
-        (:func:`finite_time_ctrl.viewer.inline`): no server, and it plays
-        again when the saved notebook is reopened.
-
-        Args:
-            robot: The robot it was simulated on; found from the settings
-                if omitted (:func:`~finite_time_ctrl.viewer.robots.
-                robot_for_rollout`).
-            **options: Passed to :func:`~finite_time_ctrl.viewer.inline`.
-
-        Raises:
-            RobotNotFoundError: If the robot cannot be found; pass it.
-        """
-        from .viewer import inline
-        from .viewer.robots import robot_for_rollout
-
-        return inline(robot_for_rollout(self, robot), self, **options)
-
     def __repr__(self) -> str:
         """Summarise the rollout."""
         return (

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import finite_time_ctrl as ftc
-from finite_time_ctrl.cartesian import _kinematics as kin
+from finite_time_ctrl.cartesian import kinematics as kin
 from finite_time_ctrl.controllers import TaskSpaceFIDC
 from tests.theory.closed_loop import Constant
 

@@ -109,7 +109,7 @@ def test_to_dataframe_leaves_out_q_when_nq_differs_from_nv():
 
 
 def test_inline_viewer_is_a_sandboxed_self_contained_frame(arm, rollout):
-    view = rollout.view(arm, height=300)
+    view = viewer.inline(arm, rollout, height=300)
     out = view._repr_html_()
     assert out.startswith(
         "<iframe class='ftc-inline-viewer' sandbox='allow-scripts'"

@@ -11,7 +11,7 @@ against the path; near a singularity the IK and the task-space law stop
 with a :class:`SingularityReport`.
 """
 
-from ._kinematics import AXES, poses
+from .kinematics import AXES, poses
 from .circle import Circle
 from .errors import FrameErrors, frame_errors
 from .figures import cartesian_figures, error_figure, path_figure

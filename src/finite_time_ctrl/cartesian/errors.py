@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _kinematics as kin
+from . import kinematics as kin
 
 
 class FrameErrors(NamedTuple):

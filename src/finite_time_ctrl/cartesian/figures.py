@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..tracking_figures import ERROR_FLOOR, new_figure
-from . import _kinematics as kin
+from . import kinematics as kin
 from .errors import frame_errors
 
 

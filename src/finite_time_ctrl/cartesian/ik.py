@@ -35,7 +35,7 @@ import pinocchio as pin
 
 from ..exceptions import IKError, SettingError, SingularityError
 from ..trajectories import Spline
-from . import _kinematics as kin
+from . import kinematics as kin
 from .pose_path import PosePath
 from .singularity import ADVICE, MIN_MANIPULABILITY, singularity_report
 

@@ -98,7 +98,7 @@ class PoseSamples(PosePath):
                 the file and the line.
             ShapeError: If the arrays have the wrong shapes.
         """
-        from ..trajectories.sampled import _read_csv
+        from ..trajectories.sampled import read_csv_samples
 
         path = Path(path)
         if not path.is_file():
@@ -112,7 +112,7 @@ class PoseSamples(PosePath):
                     f"{path}: the file has {size} bytes, more than the "
                     f"limit of {max_bytes} bytes"
                 )
-            t, values, _ = _read_csv(
+            t, values, _ = read_csv_samples(
                 path, {7}, "pose values (x, y, z, qx, qy, qz, qw)"
             )
         try:

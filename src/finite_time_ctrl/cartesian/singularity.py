@@ -1,6 +1,6 @@
 r"""What a singular task Jacobian means for a frame: a report to read.
 
-Near a singularity the task Jacobian :math:`J` (``_kinematics``) loses
+Near a singularity the task Jacobian :math:`J` (:mod:`~finite_time_ctrl.cartesian.kinematics`) loses
 rank: some task direction needs joint velocities that grow without bound
 (the differential IK) or an operational-space inertia
 :math:`\Lambda = (J M^{-1} J^T)^{-1}` that does (the task-space law).
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kinematics as kin
+from . import kinematics as kin
 
 #: What to do about a singularity on the way.
 ADVICE = (

@@ -61,7 +61,7 @@ def cartesian_reference(args, robot, center):
     if args.path is None:
         return None, None
     from ..cartesian import PoseSamples, joint_reference
-    from ..tip import tip_frame
+    from ..tip_frame import tip_frame
 
     frame = args.frame or tip_frame(robot)
     path = PoseSamples.from_file(args.path)
@@ -74,7 +74,7 @@ def cartesian_reference(args, robot, center):
 def cartesian_outputs(out, args, robot, rollout, target, report) -> None:
     """Record the target in the rollout, the report and two figures."""
     from ..cartesian import cartesian_figures, frame_errors
-    from ..report import rounded
+    from ..metrics_document import rounded
 
     frame, path, ik = target["frame"], target["path"], target["ik"]
     errors = frame_errors(rollout, robot, frame, path)

@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._sig import sig
-from ..cartesian import _kinematics as kin
+from ..cartesian import kinematics as kin
 from ..cartesian.singularity import MIN_MANIPULABILITY, singularity_report
 from ..exceptions import GainError, SettingError, SingularityError
 from ..gains import diagonal_gain, signed_power_pd

@@ -112,7 +112,7 @@ class SampledTrajectory(OffsetTrajectory):
                     f"limit of {max_bytes} bytes; pass max_bytes= to read "
                     "it, or decimate the samples"
                 )
-            t, q, lines = _read_csv(path, {robot.nq, robot.nv})
+            t, q, lines = read_csv_samples(path, {robot.nq, robot.nv})
         try:
             traj = cls(robot, t, q, _lines=lines)
         except (TrajectoryError, ShapeError) as err:
@@ -161,7 +161,7 @@ def _read_npz(path, max_bytes):
     return t, q, None
 
 
-def _read_csv(path, widths, columns="joint values"):
+def read_csv_samples(path, widths, columns="joint values"):
     """Return ``(t, values, lines)`` of a CSV of ``t, x_1, ..., x_n`` rows.
 
     Args:
