@@ -186,7 +186,7 @@ class Rollout:
         """Return a figure of the rollout, one panel per joint.
 
         Args:
-            kind: ``"errors"`` (|e| on a log axis) or ``"torques"``.
+            kind: ``"errors"`` (``|e|`` on a log axis) or ``"torques"``.
 
         Returns:
             A ``matplotlib.figure.Figure`` (made without pyplot: a

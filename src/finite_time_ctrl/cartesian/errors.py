@@ -12,11 +12,10 @@ from . import kinematics as kin
 class FrameErrors(NamedTuple):
     r"""A frame's distance from its target at the samples of a rollout.
 
-    Attributes:
-        t: Sample times, shape (N,) [s].
-        position: Position error :math:`p - p_d`, world frame, (N, 3) [m].
-        orientation: Orientation error :math:`\log_3(R_d^T R)`, in the
-            frame, (N, 3) [rad].
+    ``t`` holds the sample times, shape (N,) [s]; ``position`` the position
+    error :math:`p - p_d` in the world frame, (N, 3) [m]; ``orientation``
+    the orientation error :math:`\log_3(R_d^T R)` in the frame, (N, 3)
+    [rad].
     """
 
     t: np.ndarray

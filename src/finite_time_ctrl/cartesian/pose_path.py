@@ -11,9 +11,8 @@ import numpy as np
 class Poses(NamedTuple):
     """Poses of a frame at N times.
 
-    Attributes:
-        position: Origins in the world frame, shape (N, 3) [m].
-        rotation: Orientations (frame to world), shape (N, 3, 3).
+    ``position`` holds the origins in the world frame, shape (N, 3) [m];
+    ``rotation`` the orientations (frame to world), shape (N, 3, 3).
     """
 
     position: np.ndarray
