@@ -11,11 +11,11 @@ against the path; near a singularity the IK and the task-space law stop
 with a :class:`SingularityReport`.
 """
 
-from .kinematics import AXES, poses
 from .circle import Circle
 from .errors import FrameErrors, frame_errors
 from .figures import cartesian_figures, error_figure, path_figure
 from .ik import IKResult, joint_reference
+from .kinematics import AXES, poses
 from .pose_path import PosePath, Poses
 from .pose_samples import PoseSamples
 from .singularity import (

@@ -1,7 +1,8 @@
 r"""What a singular task Jacobian means for a frame: a report to read.
 
-Near a singularity the task Jacobian :math:`J` (:mod:`~finite_time_ctrl.cartesian.kinematics`) loses
-rank: some task direction needs joint velocities that grow without bound
+Near a singularity the task Jacobian :math:`J`
+(:mod:`~finite_time_ctrl.cartesian.kinematics`) loses rank: some task
+direction needs joint velocities that grow without bound
 (the differential IK) or an operational-space inertia
 :math:`\Lambda = (J M^{-1} J^T)^{-1}` that does (the task-space law).
 Instead of either, the library stops and says where it is: the
