@@ -52,6 +52,8 @@ class RolloutSettings(MutableMapping):
         record_every: The record's decimation (every k-th period).
         engine: ``"cpp"`` (the compiled engine) or ``"numpy"``.
         engine_reason: Why NumPy ran, or None.
+        dynamics: The engine's dynamics, ``"generic"`` (Pinocchio's) or
+            ``"codegen"`` (compiled for the robot).
         robot: The plant's robot name.
         plant: The plant's description (``class``, ``integrator``,
             ``substeps``, ...), a dict; a name in files before 0.2.
@@ -76,6 +78,7 @@ class RolloutSettings(MutableMapping):
     record_every: int = 1
     engine: str = "numpy"
     engine_reason: str | None = None
+    dynamics: str = "generic"
     robot: str | None = None
     plant: Any = None
     plant_urdf: str | None = None

@@ -20,6 +20,7 @@ KEYS = [
     "record_every",
     "engine",
     "engine_reason",
+    "dynamics",
     "robot",
     "plant",
     "plant_urdf",
