@@ -66,7 +66,8 @@ def _joint_rows(rollout, figures) -> str:
     ]
     if saturated:
         head.append("clipped")
-    cells = "".join(f"<th>{h}</th>" for h in head)
+    pad = "padding:1px 8px"
+    cells = "".join(f"<th style='{pad}'>{h}</th>" for h in head)
     body = []
     for j, f in enumerate(figures):
         name = names[j] if j < len(names) else f"v{j}"
@@ -80,7 +81,11 @@ def _joint_rows(rollout, figures) -> str:
         ]
         if saturated:
             row.append(f"{100 * (f.saturation_fraction or 0.0):.1f} %")
-        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>")
+        body.append(
+            "<tr>"
+            + "".join(f"<td style='{pad}'>{c}</td>" for c in row)
+            + "</tr>"
+        )
     return (
         "<table style='border-collapse:collapse; font-size:12px'>"
         f"<thead><tr>{cells}</tr></thead><tbody>{''.join(body)}</tbody>"

@@ -31,7 +31,7 @@ def test_rich_display_says_what_ran_and_how_it_ended(rollout):
     assert "FIDC" in text and "paper_2dof" in text and "success" in text
     assert "dt = 0.001 s, 301 samples" in text
     assert html.escape(rollout.settings.controller_repr) in text
-    rows = re.findall(r"<tr><td>(joint\d)</td>", text)
+    rows = re.findall(r"<tr><td[^>]*>(joint\d)</td>", text)
     assert rows == rollout.settings.joint_names
     # The small error plot is an embedded PNG: no file, no script.
     assert "src='data:image/png;base64,iVBOR" in text
