@@ -20,6 +20,9 @@ OPTIONAL = {
     "distributed": "cluster",
     "playwright": "test",
     "line_profiler": "bench",
+    "pink": "cartesian",
+    "qpsolvers": "cartesian",
+    "IPython": "notebook",
 }
 
 

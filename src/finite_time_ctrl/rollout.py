@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .rollout_settings import RolloutSettings
+
 #: What to try when the plant diverges.
 DIVERGENCE_REMEDY = (
     "reduce dt or raise substeps, lower the gains, or check the model's "
@@ -50,9 +52,11 @@ class Rollout:
         a_d: Desired acceleration, shape (N, nv).
         e: Position error of Eq. (5), shape (N, nv).
         de: Velocity error of Eq. (5), shape (N, nv).
-        settings: What made the rollout: ``dt``, ``substeps``, ``t_final``,
-            ``q0``, ``v0``, the controller's class and repr, the plant's and
-            trajectory's names, and the joint names.
+        settings: What made the rollout, a
+            :class:`~finite_time_ctrl.rollout_settings.RolloutSettings`
+            (``dt``, ``t_final``, ``q0``, ``v0``, the plant, the pipeline
+            stage by stage, the engine, ...); a dict given here becomes
+            one, and it still reads as the dict it was.
         success: Whether the rollout reached ``t_final`` and tracked its
             reference (status 0).
         status: 0 if it reached ``t_final``, -1 if it failed, 1 if it
@@ -76,26 +80,31 @@ class Rollout:
     a_d: np.ndarray
     e: np.ndarray
     de: np.ndarray
-    settings: dict = field(default_factory=dict)
+    settings: RolloutSettings = field(default_factory=RolloutSettings)
     success: bool = True
     status: int = 0
     message: str = STATUS_MESSAGES[0]
     saturated: np.ndarray | None = None
 
+    def __post_init__(self):
+        """Make the settings a typed record (a mapping is converted)."""
+        if not isinstance(self.settings, RolloutSettings):
+            self.settings = RolloutSettings.from_dict(self.settings or {})
+
     @property
     def engine(self) -> str:
         """Which loop ran: ``"cpp"`` (the compiled engine) or ``"numpy"``."""
-        return self.settings.get("engine", "numpy")
+        return self.settings.engine
 
     @property
     def dt(self) -> float:
         """The control (sampling) period [s]."""
-        return float(self.settings["dt"])
+        return float(self.settings.dt)
 
     @property
     def controller_name(self) -> str:
         """The controller's class name, e.g. ``"FIDC"``."""
-        return str(self.settings.get("controller", ""))
+        return self.settings.controller or ""
 
     def fail(self, message: str) -> None:
         """Mark the rollout failed (status -1) with ``message``."""
@@ -137,7 +146,7 @@ class Rollout:
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
         meta = {
-            "settings": self.settings,
+            "settings": self.settings.to_dict(),
             "success": self.success,
             "status": self.status,
             "message": self.message,
@@ -181,6 +190,45 @@ class Rollout:
         if max_bytes is None:
             max_bytes = MAX_ROLLOUT_BYTES
         return cls(**read_rollout(path, ARRAYS, max_bytes))
+
+    # -- notebooks -------------------------------------------------------
+    def _repr_html_(self) -> str:
+        """Show the rollout in a notebook: what ran, status, figures."""
+        from ._rollout_display import rollout_html
+
+        return rollout_html(self)
+
+    def plot(self, kind: str = "errors"):
+        """Return a figure of the rollout, one panel per joint.
+
+        Args:
+            kind: ``"errors"`` (``|e|`` on a log axis) or ``"torques"``.
+
+        Returns:
+            A ``matplotlib.figure.Figure`` (made without pyplot: a
+            notebook shows it as the cell's value; ``fig.savefig(path)``
+            writes it).
+
+        Raises:
+            SettingError: If ``kind`` is unknown.
+        """
+        from .tracking_figures import tracking_figure
+
+        return tracking_figure(self, kind)
+
+    def to_dataframe(self):
+        """Return the samples as a tidy ``pandas.DataFrame``.
+
+        One row per sample and joint: ``t`` [s], ``joint`` (a category in
+        the robot's order), ``q``, ``q_d``, ``v``, ``v_d``, ``a_d``,
+        ``tau``, ``e``, ``de`` (and ``saturated`` when recorded). Units
+        are in ``df.attrs["units"]`` (rad, rad/s, N m; m, m/s, N for a
+        prismatic joint). Where nq != nv (continuous joints) ``q`` and
+        ``q_d`` are left out and ``df.attrs["note"]`` says why.
+        """
+        from ._rollout_table import rollout_dataframe
+
+        return rollout_dataframe(self)
 
     def __repr__(self) -> str:
         """Summarise the rollout."""

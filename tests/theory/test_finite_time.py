@@ -176,12 +176,7 @@ def test_fidc_settles_faster_than_every_baseline_on_the_paper_setup():
         for name, ctrl in paper_controllers().items()
     }
     T = {
-        name: np.array(
-            [
-                np.inf if s is None else s
-                for s in ftc.metrics.settling_time(ro, 1e-3)
-            ]
-        )
+        name: np.nan_to_num(ftc.metrics.settling_time(ro, 1e-3), nan=np.inf)
         for name, ro in rollouts.items()
     }
     for name in ("IDC", "CTSM", "CFPD+"):

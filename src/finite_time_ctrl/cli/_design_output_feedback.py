@@ -104,7 +104,7 @@ def design_into(out, args, robot, trajectory, q0, t_final) -> dict:
         times = (
             [math.inf] * robot.nv
             if not ro.success
-            else [math.inf if s is None else s for s in settling_time(ro, tol)]
+            else np.where(np.isnan(T := settling_time(ro, tol)), math.inf, T)
         )
         simulated[name] = np.array(times)
     spread = design.noise_spread(d.omega, d.sigma, args.dt)

@@ -254,9 +254,8 @@ def _design_and_verify(args, robot, trajectory, q0, T_star, t_final, bar):
                 f"the verification rollout failed: {ro.message}; try a "
                 f"smaller --dt or a longer --settle"
             )
-        sim_T[dt] = np.array(
-            [np.inf if s is None else s for s in settling_time(ro, args.tol)]
-        )
+        T = settling_time(ro, args.tol)
+        sim_T[dt] = np.where(np.isnan(T), np.inf, T)
     return d, effort, sim_T
 
 

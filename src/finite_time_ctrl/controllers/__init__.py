@@ -5,7 +5,8 @@ the paper, PID (a stateful computed-torque law), the sampled-data
 SampledFIDC and ImplicitCTSM (laws that know their torque is held), and
 SampledDampingCompensation (damping compensated for the held torque), and
 OutputFeedbackFIDC (FIDC from measured positions alone, with its own
-homogeneous observer).
+homogeneous observer), and TaskSpaceFIDC (FIDC on a frame's pose,
+:mod:`finite_time_ctrl.cartesian`).
 They are the law stage of the loop (:mod:`finite_time_ctrl.stage`); every
 class that declares a ``cli_name`` is offered by name
 (:mod:`finite_time_ctrl.registry`, kind ``"law"``). Real conditions are
@@ -24,6 +25,7 @@ from .output_feedback_fidc import OutputFeedbackFIDC
 from .pid import PID
 from .sampled_damping import SampledDampingCompensation
 from .sampled_fidc import SampledFIDC
+from .task_space_fidc import TaskSpaceFIDC
 
 __all__ = [
     "CFPDPlus",
@@ -37,4 +39,5 @@ __all__ = [
     "PID",
     "SampledDampingCompensation",
     "SampledFIDC",
+    "TaskSpaceFIDC",
 ]

@@ -105,7 +105,9 @@ class SampledTrajectory(OffsetTrajectory):
         if path.suffix.lower() == ".npz":
             t, q, lines = _read_npz(path, max_bytes)
         else:
-            t, q, lines = _read_csv(path, {robot.nq, robot.nv}, max_bytes)
+            t, q, lines = read_csv_samples(
+                path, {robot.nq, robot.nv}, max_bytes
+            )
         try:
             traj = cls(robot, t, q, _lines=lines)
         except (TrajectoryError, ShapeError) as err:
@@ -154,7 +156,16 @@ def _read_npz(path, max_bytes):
     return t, q, None
 
 
-def _read_csv(path, widths, max_bytes):
+def read_csv_samples(path, widths, max_bytes, columns="joint values"):
+    """Return ``(t, values, lines)`` of a CSV of ``t, x_1, ..., x_n`` rows.
+
+    Args:
+        path: The file (a regular file of at most ``max_bytes``, checked on
+            the opened descriptor before a byte is read).
+        widths: The numbers n of values a row may have.
+        max_bytes: The largest file read [bytes].
+        columns: What the values are, for messages.
+    """
     rows, lines = [], []
     data = read_bytes(
         path,
@@ -165,7 +176,9 @@ def _read_csv(path, widths, max_bytes):
     )
     try:
         text = data.decode("utf-8-sig")
-        _parse_csv(path, io.StringIO(text, newline=""), widths, rows, lines)
+        _parse_csv(
+            path, io.StringIO(text, newline=""), widths, rows, lines, columns
+        )
     except UnicodeDecodeError as err:
         raise TrajectoryError(
             f"{path}: not UTF-8 text (byte {err.start}: {err.reason}); a "
@@ -185,7 +198,7 @@ def _read_csv(path, widths, max_bytes):
     return data[:, 0], data[:, 1:], lines
 
 
-def _parse_csv(path, handle, widths, rows, lines):
+def _parse_csv(path, handle, widths, rows, lines, columns):
     header_seen = False
     for number, row in enumerate(csv.reader(handle), start=1):
         cells = [c.strip() for c in row]
@@ -211,7 +224,7 @@ def _parse_csv(path, handle, widths, rows, lines):
             want = " or ".join(str(w) for w in sorted(widths))
             raise TrajectoryError(
                 f"{path} line {number}: {len(values)} columns; expected "
-                f"t then {want} joint values"
+                f"t then {want} {columns}"
             )
         if rows and n != len(rows[0]) - 1:
             raise TrajectoryError(
