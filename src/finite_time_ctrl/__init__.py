@@ -139,6 +139,15 @@ class _Package(types.ModuleType):
             return
         super().__setattr__(name, value)
 
+    def __reduce__(self):
+        """Pickle the package by name, as pickle does a plain module.
+
+        cloudpickle, which ships a function of a user's script to study
+        workers with the globals it reads (``ftc``), knows modules by their
+        exact type, not a subclass of it.
+        """
+        return importlib.import_module, (self.__name__,)
+
 
 sys.modules[__name__].__class__ = _Package
 

@@ -59,6 +59,10 @@ class RolloutSettings(MutableMapping):
             ``substeps``, ...), a dict; a name in files before 0.2.
         plant_urdf: The plant's URDF path, or None.
         plant_package_dirs: Directories of its ``package://`` meshes.
+        plant_load: How the plant's robot was loaded, to rebuild it
+            (``name`` or ``urdf``, ``locked_joints``, ``q_locked``,
+            friction, armature, ``actuation``), a dict; None in files
+            written before it was recorded.
         joint_names: Names of the joints that carry a velocity.
         q0: Initial configuration, length nq.
         v0: Initial velocity, length nv.
@@ -83,6 +87,7 @@ class RolloutSettings(MutableMapping):
     plant: Any = None
     plant_urdf: str | None = None
     plant_package_dirs: list = field(default_factory=list)
+    plant_load: dict | None = None
     joint_names: list = field(default_factory=list)
     q0: list | None = None
     v0: list | None = None

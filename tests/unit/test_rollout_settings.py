@@ -25,6 +25,7 @@ KEYS = [
     "plant",
     "plant_urdf",
     "plant_package_dirs",
+    "plant_load",
     "joint_names",
     "q0",
     "v0",

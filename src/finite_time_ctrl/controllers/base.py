@@ -76,7 +76,7 @@ class Controller(Stage):
         (:mod:`finite_time_ctrl.engine`); the class itself must declare it,
         so a subclass that may change the law runs on NumPy. The engine
         reads the gains by the names its own table lists.
-    11. A model-based law computes a torque on every joint, so the base
+    12. A model-based law computes a torque on every joint, so the base
         refuses a robot with joints that have no actuator
         (:attr:`Robot.unactuated`, from a URDF's ``<transmission>``
         elements): the plant would not apply that torque. A law written
