@@ -353,18 +353,18 @@ def _refuse_kinematics_only(path: Path, root) -> None:
 
 
 def _import_yourdfpy():
-    """Import yourdfpy with SIGINT and SIGTERM held until it is done.
+    """Import yourdfpy as a critical step (``ftc`` holds signals meanwhile).
 
     yourdfpy imports trimesh, whose optional imports catch
     ``BaseException``: a Ctrl-C landing during that import is swallowed
     and leaves trimesh half-built, so the run fails later with an unrelated
-    TypeError (or, for SIGTERM, the run goes on as if none came). Held,
-    the signal is delivered once the import is complete, as the interrupt
-    it is.
+    TypeError (or, for SIGTERM, the run goes on as if none came). Under
+    ``ftc`` the signal is delivered once the import is complete, as the
+    interrupt it is.
     """
-    from ._signals import interrupts_deferred
+    from ._critical import critical
 
-    with interrupts_deferred():
+    with critical():
         import yourdfpy
     return yourdfpy
 

@@ -38,7 +38,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
-from ._signals import interrupts_deferred
+from ._critical import critical
 from ._storage import open_store
 from ._storage.atomic import atomic_write, atomic_write_text
 from ._storage.local import STAGING_PREFIX as _STAGING_PREFIX
@@ -245,10 +245,11 @@ class OutputDir:
     def commit(self, *, complete: bool = True, **extra):
         """Publish the staged files, then write the manifest.
 
-        SIGINT and SIGTERM are held off until the commit is done. The old
-        manifest is first replaced by one marked incomplete, so even a hard
-        kill in the middle of the renames leaves a directory that says it
-        is partial. Files an earlier run listed in its manifest and this
+        The commit is a critical step (:mod:`finite_time_ctrl._critical`):
+        under ``ftc``, SIGINT and SIGTERM wait until it is done. The old
+        manifest is first replaced by one marked incomplete, so an
+        interrupt in a script of one's own, or even a hard kill, in the
+        middle of the renames leaves a directory that says it is partial. Files an earlier run listed in its manifest and this
         run did not write are removed: the directory never mixes runs.
 
         Args:
@@ -260,7 +261,7 @@ class OutputDir:
             The manifest's path (or URL).
         """
         store = self.store
-        with interrupts_deferred():
+        with critical():
             previous = read_manifest(store) or {}
             files = {
                 name: {"sha256": _sha256(p), "bytes": p.stat().st_size}

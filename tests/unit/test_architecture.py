@@ -139,3 +139,39 @@ def test_no_module_reads_a_private_attribute_defined_elsewhere():
                 where = path.relative_to(PACKAGE)
                 found.append(f"{where}:{node.lineno}: {ast.unparse(node)}")
     assert not found, found
+
+
+#: The one module outside the command line that may touch signals: the
+#: process pool's initializer, which leaves Ctrl-C of its own worker
+#: processes to their parent.
+SIGNALS_ALLOWED = {"study/executors/process_pool.py"}
+
+
+def _imports_signal(tree) -> bool:
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            if any(a.name.split(".")[0] == "signal" for a in node.names):
+                return True
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            if (node.module or "").split(".")[0] == "signal":
+                return True
+    return False
+
+
+def test_only_the_command_line_handles_signals():
+    """Library functions never install process-wide handlers: a step that
+    must not be cut short is marked (``_critical.critical``) and ``ftc``'s
+    handlers (``cli._signals``) wait for it; a user's own script keeps the
+    handlers it set."""
+    offenders = []
+    for path in _sources():
+        rel = path.relative_to(PACKAGE).as_posix()
+        if rel.startswith("cli/") or rel in SIGNALS_ALLOWED:
+            continue
+        if _imports_signal(ast.parse(path.read_text(), str(path))):
+            offenders.append(rel)
+    assert offenders == [], offenders
+    # The scan sees an import where there is one.
+    assert _imports_signal(ast.parse("import os, signal"))
+    assert _imports_signal(ast.parse("from signal import SIGINT"))
+    assert not _imports_signal(ast.parse("from .cli import _signals"))

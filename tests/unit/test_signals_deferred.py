@@ -1,11 +1,11 @@
 """Ctrl-C and SIGTERM wait for a step that must not be cut short.
 
-The kernel delivers a signal sent to the process to any thread that does
-not block it (numpy's BLAS workers are such threads), and CPython runs
-the Python handler in the main thread wherever it is. Blocking the
-signal in the main thread alone (``pthread_sigmask``), as the library
-once did, let such a signal through: the tests send it to another thread
-on purpose.
+The library declares such steps (``_critical.critical``) and installs no
+handler; ``ftc``'s handlers (``cli._signals.handled``) deliver the signal
+once the step is done. The kernel delivers a signal sent to the process
+to any thread that does not block it (numpy's BLAS workers are such
+threads), and CPython runs the Python handler in the main thread wherever
+it is: the tests send it to another thread on purpose.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import time
 
 import pytest
 
-from finite_time_ctrl._signals import interrupts_deferred
+from finite_time_ctrl._critical import critical
+from finite_time_ctrl.cli._signals import Terminated, handled
 
 
 @pytest.fixture
@@ -36,55 +37,67 @@ def _run_bytecode(seconds=0.05):
         time.sleep(0.001)
 
 
-def test_ctrl_c_sent_to_another_thread_waits_for_the_end(other_thread):
+@pytest.mark.parametrize(
+    ("signum", "raised"),
+    [(signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, Terminated)],
+)
+def test_a_signal_sent_to_another_thread_waits_for_the_step(
+    other_thread, signum, raised
+):
     steps = []
-    with pytest.raises(KeyboardInterrupt):
-        with interrupts_deferred():
-            signal.pthread_kill(other_thread.ident, signal.SIGINT)
-            _run_bytecode()
-            steps.append("finished")
+    with handled():
+        with pytest.raises(raised):
+            with critical():
+                signal.pthread_kill(other_thread.ident, signum)
+                _run_bytecode()
+                steps.append("finished")
+            steps.append("not reached")
     assert steps == ["finished"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
-def test_sigterm_is_delivered_to_the_handler_it_had(other_thread):
-    class Terminated(Exception):
-        pass
-
-    def terminated(signum, frame):
-        raise Terminated
-
-    old = signal.signal(signal.SIGTERM, terminated)
-    try:
-        steps = []
+def test_outside_a_step_the_signal_acts_at_once(other_thread):
+    steps = []
+    with handled():
         with pytest.raises(Terminated):
-            with interrupts_deferred():
-                signal.pthread_kill(other_thread.ident, signal.SIGTERM)
-                _run_bytecode()
-                steps.append("finished")
-        assert steps == ["finished"]
-        assert signal.getsignal(signal.SIGTERM) is terminated
-    finally:
-        signal.signal(signal.SIGTERM, old)
+            signal.pthread_kill(other_thread.ident, signal.SIGTERM)
+            _run_bytecode()
+            steps.append("not reached")
+    assert steps == []
 
 
-def test_no_signal_no_change():
+def test_nested_steps_are_one(other_thread):
+    steps = []
+    with handled():
+        with pytest.raises(KeyboardInterrupt):
+            with critical():
+                with critical():
+                    signal.pthread_kill(other_thread.ident, signal.SIGINT)
+                    _run_bytecode()
+                steps.append("outer goes on")
+    assert steps == ["outer goes on"]
+
+
+def test_the_handlers_are_restored_and_the_library_installs_none():
     before = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
-    with interrupts_deferred():
+    with critical():  # the library alone: no handler changes
+        during = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
+    with handled():
         _run_bytecode(0.005)
-    assert [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)] == (
-        before
-    )
+    after = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)]
+    assert during == before == after
 
 
-def test_outside_the_main_thread_it_changes_nothing():
+def test_outside_the_main_thread_nothing_is_held():
     seen = []
 
     def body():
-        with interrupts_deferred():
-            seen.append(signal.getsignal(signal.SIGINT))
+        with critical():
+            from finite_time_ctrl import _critical
+
+            seen.append(_critical.active())
 
     worker = threading.Thread(target=body)
     worker.start()
     worker.join()
-    assert seen == [signal.default_int_handler]
+    assert seen == [False]

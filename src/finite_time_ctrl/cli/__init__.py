@@ -13,9 +13,9 @@ import importlib
 import os
 import signal
 import sys
-import threading
 
-from .._signals import interrupts_deferred
+from .._critical import critical
+from ._signals import Terminated, handled
 
 #: The subcommand modules, in ``--help`` order.
 _SUBCOMMANDS = (
@@ -73,13 +73,13 @@ def main(argv=None) -> int:
     command = "ftc"
     debug = argv is not None and "--debug" in argv
     try:
-        with _sigterm_interrupts(), _one_line_warnings() as shown:
+        with handled(), _one_line_warnings() as shown:
             # Building the parser imports the library (NumPy, Pinocchio):
             # a C extension's import turns a Ctrl-C landing inside it into
             # an ImportError ("Importing the numpy C-extensions failed").
             # Held until the imports are done, it is delivered as the
             # interrupt it is.
-            with interrupts_deferred():
+            with critical():
                 parser = get_argument_parser()
             args = parser.parse_args(argv)
             command, debug = f"ftc {args.command}", args.debug
@@ -189,66 +189,3 @@ class _one_line_warnings:
 
     def __exit__(self, *exc):
         self._saved.__exit__(*exc)
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C so that outputs are left consistent."""
-
-
-class _sigterm_interrupts:
-    """While running a subcommand, SIGTERM raises :class:`Terminated`.
-
-    Its default action would end the process at once, between any two
-    writes; as an exception it unwinds like Ctrl-C, through the cleanup of
-    :class:`~finite_time_ctrl.outputs.OutputDir`. Only in the main thread
-    (where Python runs signal handlers); the old handler is restored.
-    """
-
-    def __enter__(self):
-        self.old = None
-        if threading.current_thread() is threading.main_thread():
-            self.old = signal.signal(signal.SIGTERM, _raise_terminated)
-            self.old_alarm = signal.signal(signal.SIGALRM, _raise_dropped)
-            self.old_hook = sys.unraisablehook
-            sys.unraisablehook = _redeliver_interrupts(self.old_hook)
-
-    def __exit__(self, *exc):
-        if self.old is not None:
-            signal.setitimer(signal.ITIMER_REAL, 0.0)
-            signal.signal(signal.SIGTERM, self.old)
-            signal.signal(signal.SIGALRM, self.old_alarm)
-            sys.unraisablehook = self.old_hook
-            _DROPPED.clear()
-
-
-def _raise_terminated(signum, frame):
-    raise Terminated()
-
-
-#: Interrupts a finalizer dropped, raised again by the SIGALRM handler.
-_DROPPED: list = []
-
-
-def _raise_dropped(signum, frame):
-    if _DROPPED:
-        raise _DROPPED.pop()
-
-
-def _redeliver_interrupts(hook):
-    """Return an unraisable hook that raises a dropped interrupt again.
-
-    A signal whose handler raises while Python runs a finalizer (a weakref
-    callback, a ``__del__``) has its exception dropped: CPython prints it
-    as "Exception ignored" and carries on as if no signal came. The
-    exception is kept and raised again 5 ms later by a SIGALRM handler,
-    outside the finalizer; other unraisable exceptions go to ``hook``.
-    """
-
-    def unraisable(info):
-        if isinstance(info.exc_value, KeyboardInterrupt):
-            _DROPPED.append(info.exc_value)
-            signal.setitimer(signal.ITIMER_REAL, 0.005)
-            return
-        hook(info)
-
-    return unraisable

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from contextlib import contextmanager
 
 from ..exceptions import SettingError
 from ..robot import Robot
@@ -168,27 +165,6 @@ def play(
     return layout
 
 
-@contextmanager
-def _sigterm_as_interrupt():
-    """Make SIGTERM raise KeyboardInterrupt, as Ctrl-C does, meanwhile.
-
-    Only in the main thread (the only one Python delivers signals to); the
-    previous handler is restored on the way out.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def serve(
     robot: Robot,
     rollouts,
@@ -208,8 +184,9 @@ def serve(
     Starts a :class:`MeshcatServer` on ``port`` (or the next free port),
     prints the URL that serves, waits for a page to connect (unless
     ``wait`` is False), plays the rollouts and replays them until Ctrl-C
-    or SIGTERM, which both raise KeyboardInterrupt here after the server
-    is closed and its port released.
+    (or, under ``ftc``, SIGTERM, which the command line raises as an
+    interrupt too), after which the server is closed and its port
+    released.
 
     Args:
         robot: The robot the rollouts were simulated on.
@@ -225,10 +202,10 @@ def serve(
         echo: Called with the lines to show the user.
 
     Raises:
-        KeyboardInterrupt: On Ctrl-C or SIGTERM, after cleaning up.
+        KeyboardInterrupt: On Ctrl-C, after cleaning up.
         ViewerError: If no port could be bound.
     """
-    with _sigterm_as_interrupt(), MeshcatServer(port) as server:
+    with MeshcatServer(port) as server:
         if port and server.port != port:
             echo(f"port {port} is in use; serving on {server.port}")
         echo(f"Open {server.url} in a browser (Ctrl-C to stop)")

@@ -102,14 +102,14 @@ def test_an_interrupt_dropped_by_a_finalizer_is_delivered_again():
     finalizer (printing "Exception ignored ..."), as if no signal came:
     seen once in about thirty signalled runs, a weakref callback of the
     garbage collector. ftc raises it again, outside the finalizer."""
-    from finite_time_ctrl.cli import Terminated, _sigterm_interrupts
+    from finite_time_ctrl.cli._signals import Terminated, handled
 
     class DiesInterrupted:
         def __del__(self):
             raise Terminated()  # what the SIGTERM handler raises
 
     with pytest.raises(Terminated):
-        with _sigterm_interrupts():
+        with handled():
             doomed = DiesInterrupted()
             del doomed  # the finalizer runs here; its exception is dropped
             deadline = time.monotonic() + 2.0  # the alarm is due in 5 ms
