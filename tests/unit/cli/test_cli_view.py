@@ -152,8 +152,9 @@ def test_view_serves_the_printed_url_and_leaves_nothing(
         assert children(proc.pid) == []
         assert not port_is_free(port)
         proc.send_signal(sig)
-        # 130 = 128 + SIGINT: ftc's own "interrupted" exit, after cleanup.
-        assert proc.wait(timeout=20) == 130
+        # 128 + the signal: ftc's own "interrupted" (130) or "terminated
+        # (SIGTERM)" (143) exit, after cleanup, as every ftc command.
+        assert proc.wait(timeout=20) == 128 + sig
     finally:
         if proc.poll() is None:
             proc.kill()
