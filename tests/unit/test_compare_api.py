@@ -83,3 +83,19 @@ def test_the_payload_scenario_draws_one_payload_per_seed(paper_arm):
 
 def test_compare_is_exported_at_the_top_level():
     assert ftc.compare is compare
+
+
+def test_the_default_controllers_are_the_joint_space_laws(paper_arm):
+    """Observed: ``ftc compare`` with no --controllers exited 2 once a
+    task-space law was registered (its default ``axes`` is no gain a
+    study holds). The default compares every law that tracks the joint
+    reference; naming a task-space law says where it is tracked."""
+    from finite_time_ctrl import registry
+
+    laws = registry.of("law").classes()
+    joint_space = sorted(n for n, c in laws.items() if c.tracks == "joints")
+    assert "task_fidc" in laws and "task_fidc" not in joint_space
+    table = compare(paper_arm, None, ["nominal"], t_final=0.02)
+    assert sorted(set(table["controller"])) == joint_space
+    with pytest.raises(SettingError, match="tracks a frame's pose"):
+        compare(paper_arm, ["idc", "task_fidc"], ["nominal"], t_final=0.02)

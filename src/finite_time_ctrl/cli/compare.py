@@ -46,7 +46,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         metavar="NAME,...",
-        help="controllers to compare (default: all of ftc track's)",
+        help="controllers to compare (default: all of ftc track's that track "
+        "the joint reference)",
     )
     p.add_argument(
         "--scenarios",

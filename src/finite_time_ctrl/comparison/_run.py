@@ -52,7 +52,8 @@ def compare(
             :func:`~finite_time_ctrl.load_robot` (with ``robot_options``),
             or a Robot it made.
         controllers: CLI names (``ftc track --controller``); ``None``:
-            every registered controller.
+            every registered controller that tracks the joint reference
+            (a task-space law, ``tracks = "frame"``, is not compared).
         scenarios: Built-in scenario names
             (:data:`~finite_time_ctrl.comparison.SCENARIOS`, sized for the
             robot by :func:`~finite_time_ctrl.comparison.scenarios_for`)
@@ -162,7 +163,12 @@ def _check_size(scenarios: int, controllers: int, seeds, max_members):
 def _controller_names(controllers) -> list:
     known = registry.of("law").classes()
     if controllers is None:
-        return list(known)
+        # Rows of joint errors: the laws that track the joint reference.
+        return [
+            n
+            for n, cls in known.items()
+            if getattr(cls, "tracks", "joints") == "joints"
+        ]
     if isinstance(controllers, str):
         controllers = [controllers]
     names = list(controllers)
@@ -173,6 +179,12 @@ def _controller_names(controllers) -> list:
             raise SettingError(
                 f"no controller is named {name!r}; the known ones are "
                 f"{', '.join(known)}"
+            )
+        if getattr(known[name], "tracks", "joints") != "joints":
+            raise SettingError(
+                f"{name!r} tracks a frame's pose, not the joint reference a "
+                f"comparison's rows measure; track it with ftc track "
+                f"--controller {name} --frame NAME"
             )
     if len(set(names)) != len(names):
         raise SettingError(f"a controller is named twice in {names}")

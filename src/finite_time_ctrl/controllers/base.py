@@ -102,10 +102,14 @@ class Controller(Stage):
     #: One line of help on those defaults, shown by ``ftc track --help``.
     gain_help: ClassVar[str] = ""
     #: Whether the law is meant for a robot with joints that have no
-    #: actuator (rule 11); False: such a robot is refused.
+    #: actuator (rule 12); False: such a robot is refused.
     handles_unactuated: ClassVar[bool] = False
     #: The name of the law's C++ twin in the engine, or None.
     engine_name: ClassVar[str | None] = None
+    #: What the law drives to the reference: ``"joints"`` (the joint
+    #: reference itself) or ``"frame"`` (a frame's pose along it, a
+    #: task-space law); joint-space comparisons take the first kind.
+    tracks: ClassVar[str] = "joints"
 
     def __init_subclass__(cls, **kwargs):
         """Label the class; refuse the signatures of releases before 0.2."""
@@ -127,7 +131,7 @@ class Controller(Stage):
         Raises:
             TypeError: If ``robot`` is not a :class:`Robot`.
             ModelError: If it has joints without an actuator and the law
-                does not declare :attr:`handles_unactuated` (rule 11).
+                does not declare :attr:`handles_unactuated` (rule 12).
         """
         super().__init__(robot)
         if robot.unactuated and not self.handles_unactuated:

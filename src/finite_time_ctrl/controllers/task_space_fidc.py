@@ -100,6 +100,7 @@ class TaskSpaceFIDC(Controller):
     gain_names = ("Kp", "Kd", "a1", "a2", "Kp_null", "Kd_null")
     cli_name = "task_fidc"
     label = "task-FIDC"
+    tracks = "frame"
     default_gains = {
         "Kp": 50.0,
         "Kd": 25.0,
