@@ -64,6 +64,7 @@ if(FTC_ENGINE_REASON STREQUAL "")
     src/engine/dissipation.cpp
     src/engine/disturbances.cpp
     src/engine/dynamics.cpp
+    src/engine/estimators.cpp
     src/engine/exponential.cpp
     src/engine/kernels.cpp
     src/engine/laws.cpp

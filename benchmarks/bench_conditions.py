@@ -17,8 +17,10 @@ taken between timings made under the same machine load. The groups:
   sensors (16-bit encoders with noise, velocity from filtered
   differences), actuators (a 2-period delay and a rate limit),
   disturbances (a sine and a random multisine), the sampled-data laws
-  (SampledFIDC, ImplicitCTSM) and the damping compensation; against the
-  ideal loop's bare C++ Pinocchio calls.
+  (SampledFIDC, ImplicitCTSM), the damping compensation, and
+  output-feedback FIDC from 12-bit encoders with noise (its homogeneous
+  observer: positions only); against the ideal loop's bare C++ Pinocchio
+  calls.
 * **stiff**: the arms whose damping and friction the plant steps by
   exponential RK4 (xarm7, z1, Talos' arm), FIDC, on the engine, against
   the engine's explicit RK4 step on the same arm (the same model with its
@@ -101,6 +103,10 @@ def _family_stages(robot) -> dict:
         "sampled_fidc": dict(law=ftc.SampledFIDC),
         "implicit_ctsm": dict(law=ftc.ImplicitCTSM),
         "damping_compensation": dict(law=SampledDampingCompensation),
+        "ofidc_from_encoders": dict(
+            law=ftc.OutputFeedbackFIDC,
+            sensor=sensors.Encoders(robot, 4096, noise=1e-5, seed=1),
+        ),
     }
 
 
@@ -111,6 +117,10 @@ def _law_for(case, kind):
         return fidc
     if kind is SampledDampingCompensation:
         return SampledDampingCompensation(fidc)
+    if kind is ftc.OutputFeedbackFIDC:
+        return ftc.OutputFeedbackFIDC(
+            case.robot, **ftc.OutputFeedbackFIDC.default_gains
+        )
     if kind is ftc.ImplicitCTSM:
         return ftc.ImplicitCTSM(case.robot, **ftc.CTSM.default_gains)
     return ftc.SampledFIDC(case.robot, Kp=fidc.Kp, Kd=fidc.Kd, a1=0.5)

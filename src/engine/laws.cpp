@@ -11,8 +11,11 @@ namespace {
 class FIDC final : public Acceleration {
  public:
   FIDC(const Parameters &p, int nv)
-      : Kp(p.joint("Kp", nv)), Kd(p.joint("Kd", nv)), a1(p.joint("a1", nv)),
-        a2(p.joint("a2", nv)) {}
+      : FIDC(p.joint("Kp", nv), p.joint("Kd", nv), p.joint("a1", nv),
+             p.joint("a2", nv)) {}
+  FIDC(Vec Kp_, Vec Kd_, Vec a1_, Vec a2_)
+      : Kp(std::move(Kp_)), Kd(std::move(Kd_)), a1(std::move(a1_)),
+        a2(std::move(a2_)) {}
   void operator()(const Vec &e, const Vec &de, const Vec &a_d,
                   Vec &a) const override {
     for (int i = 0; i < a.size(); ++i)
@@ -70,6 +73,7 @@ class ComputedTorque final : public LawTwin {
     dyn_.error(in.q, in.q_d, e_);
     de_ = in.v - in.v_d;
     (*u_)(e_, de_, in.a_d, a_);
+    cancel_disturbance(in, a_);
     dyn_.inverse(data, in.q, in.v, a_, tau);
   }
 
@@ -93,6 +97,7 @@ class PID final : public LawTwin {
     de_ = in.v - in.v_d;
     for (int i = 0; i < a_.size(); ++i)
       a_[i] = (in.a_d[i] - Kp[i] * e_[i] - Kd[i] * de_[i]) - Ki[i] * z_[i];
+    cancel_disturbance(in, a_);
     dyn_.inverse(data, in.q, in.v, a_, tau);
   }
   void update(const LawInput &in) override { z_ += in.dt * e_; }
@@ -104,17 +109,25 @@ class PID final : public LawTwin {
 };
 
 // CFPD+, Eq. (19): rnea(q, 0, q̈_d) + C(q, q̇) q̇_d + D q̇_d
-// - Kp Sig(e)^a1 - Kd Sig(ė)^a2 (CFPDPlus.batch_torques).
+// - Kp Sig(e)^a1 - Kd Sig(ė)^a2 (CFPDPlus.batch_torques); an estimated
+// disturbance w is cancelled through the nominal inertia, q̈_d - w in
+// place of q̈_d.
 class CFPD final : public LawTwin {
  public:
   CFPD(const Parameters &p, const Dynamics &dyn)
       : dyn_(dyn), Kp(p.joint("Kp", dyn.nv())), Kd(p.joint("Kd", dyn.nv())),
         a1(p.joint("a1", dyn.nv())), a2(p.joint("a2", dyn.nv())),
-        e_(dyn.nv()), de_(dyn.nv()), zero_(Vec::Zero(dyn.nv())) {}
+        e_(dyn.nv()), de_(dyn.nv()), zero_(Vec::Zero(dyn.nv())),
+        a_(dyn.nv()) {}
   void torque(Data &data, const LawInput &in, Vec &tau) override {
     dyn_.error(in.q, in.q_d, e_);
     de_ = in.v - in.v_d;
-    dyn_.inverse(data, in.q, zero_, in.a_d, tau);
+    const Vec *a = &in.a_d;
+    if (in.w) {
+      a_ = in.a_d - *in.w;
+      a = &a_;
+    }
+    dyn_.inverse(data, in.q, zero_, *a, tau);
     pinocchio::computeCoriolisMatrix(*dyn_.model, data, in.q, in.v);
     tau.noalias() += data.C * in.v_d;
     tau += (dyn_.damping.array() * in.v_d.array()).matrix();
@@ -124,7 +137,7 @@ class CFPD final : public LawTwin {
 
  private:
   const Dynamics &dyn_;
-  Vec Kp, Kd, a1, a2, e_, de_, zero_;
+  Vec Kp, Kd, a1, a2, e_, de_, zero_, a_;
 };
 
 template <class U>
@@ -137,6 +150,14 @@ std::unique_ptr<LawTwin> computed_torque(const LawSpec &spec,
                                          const Dynamics &dyn, double) {
   return std::make_unique<ComputedTorque>(
       std::make_unique<U>(spec.params, dyn.nv()), dyn);
+}
+
+// OutputFeedbackFIDC: InverseDynamicsController.batch_torques with its
+// acceleration, at the estimates (its observer is the estimator twin).
+std::unique_ptr<LawTwin> ofidc_law(const LawSpec &spec, const Dynamics &dyn,
+                                   double) {
+  return std::make_unique<ComputedTorque>(
+      ofidc_acceleration(spec.params, dyn.nv()), dyn);
 }
 
 template <class Law>
@@ -161,6 +182,19 @@ std::unique_ptr<Acceleration> ctsm_acceleration(const Parameters &p, int nv) {
   return std::make_unique<CTSM>(p, nv);
 }
 
+// OutputFeedbackFIDC.acceleration: FIDC's Eq. (7) at the exponents its
+// observer's degree d fixes, a1 = 1 + 2d and a2 = (1 + 2d) / (1 + d)
+// (OutputFeedbackFIDC.a1, .a2: the same operations).
+std::unique_ptr<Acceleration> ofidc_acceleration(const Parameters &p, int nv) {
+  const Vec d = p.joint("degree", nv);
+  Vec a1(nv), a2(nv);
+  for (int i = 0; i < nv; ++i) {
+    a1[i] = 1.0 + 2.0 * d[i];
+    a2[i] = (1.0 + 2.0 * d[i]) / (1.0 + d[i]);
+  }
+  return std::make_unique<FIDC>(p.joint("Kp", nv), p.joint("Kd", nv), a1, a2);
+}
+
 const std::vector<LawEntry> &laws() {
   static const std::vector<LawEntry> table = {
       {"fidc", joint_gains({"Kp", "Kd", "a1", "a2"}), true,
@@ -173,6 +207,8 @@ const std::vector<LawEntry> &laws() {
        nullptr},
       {"pid", joint_gains({"Kp", "Ki", "Kd"}), true, torque_law<PID>,
        nullptr},
+      {"ofidc", joint_gains({"Kp", "Kd", "degree"}), true, ofidc_law,
+       ofidc_acceleration},
       sampled_damping_entry(),
       sampled_fidc_entry(),
       implicit_ctsm_entry(),

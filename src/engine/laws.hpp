@@ -28,11 +28,20 @@ inline double sig(double x, double a) {
   return std::copysign(a == 0.5 ? std::sqrt(m) : std::pow(m, a), x);
 }
 
-// What a law reads at one instant.
+// What a law reads at one instant: the estimated state, the reference,
+// the clock, and the estimated lumped acceleration disturbance w (nv,)
+// [rad/s^2] of an estimator that has one, or nullptr (Controller rule 5).
 struct LawInput {
   const Vec &q, &v, &q_d, &v_d, &a_d;
   double t, dt;
+  const Vec *w = nullptr;
 };
+
+// u - w: the commanded acceleration cancels an estimated disturbance
+// (InverseDynamicsController.batch_torques), in place; u itself without.
+inline void cancel_disturbance(const LawInput &in, Vec &u) {
+  if (in.w) u -= *in.w;
+}
 
 // One member's law.
 class LawTwin {
@@ -110,5 +119,6 @@ LawEntry implicit_ctsm_entry();
 // The computed-torque laws' accelerations (laws.cpp), for sampled.cpp.
 std::unique_ptr<Acceleration> fidc_acceleration(const Parameters &, int nv);
 std::unique_ptr<Acceleration> ctsm_acceleration(const Parameters &, int nv);
+std::unique_ptr<Acceleration> ofidc_acceleration(const Parameters &, int nv);
 
 }  // namespace ftc

@@ -135,7 +135,8 @@ ftc::Parameters parse_parameters(const std::string &owner,
     switch (spec.kind) {
       case ftc::Kind::Joint:
       case ftc::Kind::Scalar:
-      case ftc::Kind::Numbers: {
+      case ftc::Kind::Numbers:
+      case ftc::Kind::PerPeriod: {
         Numbers a;
         if (!nb::try_cast(value, a))
           throw std::invalid_argument(owner + ": the parameter '" +
@@ -296,7 +297,8 @@ ftc::Block ref_block(const CArray3 &a) {
 
 // A rollout's members on the engine, built once: the twins of each
 // member's law and stages, read by name from its description (a dict:
-// law, sensors, actuators, disturbances, saturation), and their state,
+// law, sensors, estimator (None: the identity), actuators, disturbances,
+// saturation), and their state,
 // kept from chunk to chunk.
 struct PyBatch {
   Owners owners;
@@ -315,6 +317,9 @@ struct PyBatch {
       ftc::MemberSpec m;
       m.law = parse_law(d["law"], owners);
       m.sensors = parse_stages(ftc::sensors(), "sensor", d, "sensors", owners);
+      if (d.contains("estimator") && !d["estimator"].is_none())
+        m.estimator = parse_stage(ftc::estimators(), "estimator",
+                                  d["estimator"], owners);
       m.actuators =
           parse_stages(ftc::actuators(), "actuator", d, "actuators", owners);
       m.disturbances = parse_stages(ftc::disturbances(), "disturbance", d,
@@ -488,6 +493,7 @@ NB_MODULE(_core, m) {
       [] {
         nb::dict out;
         out["sensor"] = stage_entries(ftc::sensors());
+        out["estimator"] = stage_entries(ftc::estimators());
         out["actuator"] = stage_entries(ftc::actuators());
         out["disturbance"] = stage_entries(ftc::disturbances());
         return out;

@@ -16,6 +16,8 @@ const char *kind_name(Kind kind) {
       return "word";
     case Kind::Law:
       return "law";
+    case Kind::PerPeriod:
+      return "per_period";
     case Kind::Plant:
       break;
   }
@@ -96,6 +98,7 @@ void check_parameters(const Parameters &given,
         given.scalar(spec.name);
         break;
       case Kind::Numbers:
+      case Kind::PerPeriod:
         given.values(spec.name);
         break;
       case Kind::Word:

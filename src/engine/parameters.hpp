@@ -30,6 +30,10 @@ enum class Kind {
   Word,     // a string (a TorqueDisturbance's kind)
   Law,      // another law (what a wrapper wraps)
   Plant,    // a plant (the model a sampled-data law predicts with)
+  // float64 values (flattened) of the stage's method of that name called
+  // at the loop's period: constants a stage derives from T, made once
+  // per rollout by the Python stage itself (an observer's gains).
+  PerPeriod,
 };
 
 // The names Python reads Kind by (finite_time_ctrl._compiled_loop).

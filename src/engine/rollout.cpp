@@ -100,9 +100,9 @@ void run_member(const Chunk &c, int64_t i, Member &m, const Dynamics &law_dyn,
     s.q_d = Eigen::Map<const Vec>(c.ref_q.at(row_c, i), nq);
     s.v_d = Eigen::Map<const Vec>(c.ref_v.at(row_c, i), nv);
     s.a_d = Eigen::Map<const Vec>(c.ref_a.at(row_c, i), nv);
-    // Sensors (the estimator is the identity): the law's state.
-    const Vec *xq = &s.q, *xv = &s.v;
-    if (!m.sensors.empty()) {
+    // Sensors, then the estimator: the law's state.
+    const Vec *xq = &s.q, *xv = &s.v, *xw = nullptr;
+    if (!m.sensors.empty() || m.estimator) {
       s.y.q = s.q;
       s.y.v = s.v;
       s.y.has_v = true;
@@ -110,9 +110,20 @@ void run_member(const Chunk &c, int64_t i, Member &m, const Dynamics &law_dyn,
       xq = &s.y.q;
       xv = &s.y.v;
     }
-    const LawInput in{*xq, *xv, s.q_d, s.v_d, s.a_d, clock.t, dt};
+    if (m.estimator) {
+      const Estimated &x = m.estimator->estimate(
+          law_dyn, s.law_data, clock, s.y, m.commanded ? &m.command : nullptr);
+      xq = &x.q;
+      xv = &x.v;
+      if (x.has_w) xw = &x.w;
+    }
+    const LawInput in{*xq, *xv, s.q_d, s.v_d, s.a_d, clock.t, dt, xw};
     m.law->torque(s.law_data, in, s.tau);
     if (k < c.n_steps) m.law->update(in);
+    if (m.estimator) {
+      m.command = s.tau;
+      m.commanded = true;
+    }
     for (auto &actuator : m.actuators) actuator->apply(clock, s.tau);
     if (m.saturates) {
       for (int j = 0; j < nv; ++j) {
@@ -182,6 +193,9 @@ Batch::Batch(const Dynamics &law_dyn, const PlantSpec &plant, double dt,
       m.sensor_feed.push_back(s.feed);
       m.sensor_row.push_back(s.row);
     }
+    if (spec.estimator)
+      m.estimator = make_stage(estimators(), "estimator", *spec.estimator,
+                               law_dyn, dt);
     for (const auto &s : spec.actuators)
       m.actuators.push_back(
           make_stage(actuators(), "actuator", s, law_dyn, dt));

@@ -1,8 +1,10 @@
 // The sampled-data loop of finite_time_ctrl._loop.run_loop, in C++.
 //
 // At each control instant t_k a member's sensors measure its state, its
-// law computes the torque from the measurement and the reference, its
-// actuators pass it on, clipped to its effort limits if it saturates; the
+// estimator (if any: the identity is skipped) turns the measurement and
+// the law's torque of the previous instant into the law's state, its
+// law computes the torque from that and the reference, its actuators pass
+// it on, clipped to its effort limits if it saturates; the
 // torque plus the member's disturbances is held over [t_k, t_k+1) while
 // the plant takes `substeps` steps (finite_time_ctrl.integrators' RK4,
 // Midpoint or SemiImplicitEuler, or the exponential RK4 of stiff
@@ -13,6 +15,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "laws.hpp"
@@ -35,6 +38,7 @@ struct MemberSpec {
   LawSpec law;
   std::vector<StageSpec> sensors, actuators, disturbances;
   std::vector<double> limit;  // the final saturation's, or empty: none
+  std::optional<StageSpec> estimator;  // none: the identity
 };
 
 // A strided view of a (rows, members, size) float64 array.
@@ -87,6 +91,12 @@ struct Member {
   std::vector<std::unique_ptr<DisturbanceTwin>> disturbances;
   Vec limit;
   bool saturates = false;
+  // The estimator (nullptr: the identity) and what it is told: the law's
+  // torque of the last instant, before the actuators (PipelineState.
+  // command), none before the first.
+  std::unique_ptr<EstimatorTwin> estimator;
+  Vec command;
+  bool commanded = false;
 };
 
 // A rollout's members on one plant, at one period, laws on one robot.

@@ -98,6 +98,7 @@ class SampledDamping final : public LawTwin {
     if (!dyn_.has_damping && !dyn_.has_coulomb) {
       // The wrapped law itself (InverseDynamicsController.batch_torques).
       (*inner_)(e_, de_, in.a_d, u_);
+      cancel_disturbance(in, u_);
       dyn_.inverse(data, in.q, in.v, u_, tau);
       return;
     }
@@ -106,6 +107,7 @@ class SampledDamping final : public LawTwin {
       series(1, in.a_d, x_);
       de_ = (de_.array() + T_ * (x_.array() - 0.5 * in.a_d.array())).matrix();
       (*inner_)(e_, de_, in.a_d, u_);
+      cancel_disturbance(in, u_);
       series(0, u_, x_);  // Phi(TA) u_c
       dyn_.inverse(data, in.q, in.v, x_, tau);
       return;
@@ -122,6 +124,7 @@ class SampledDamping final : public LawTwin {
     lin_.physical(m_, x_);
     de_ = (de_.array() + T_ * (x_.array() - 0.5 * in.a_d.array())).matrix();
     (*inner_)(e_, de_, in.a_d, u_);
+    cancel_disturbance(in, u_);
     // Phi u_c = phi_1(-TA)^-1 u_c.
     lin_.modal(u_, m_);
     m_ = ((1.0 / p1_.array()) * m_.array()).matrix();

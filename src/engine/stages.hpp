@@ -1,5 +1,6 @@
-// The twins of the loop's stages other than the law: sensors, actuators,
-// disturbances (finite_time_ctrl.sensors, .actuators, .disturbances).
+// The twins of the loop's stages other than the law: sensors, estimators,
+// actuators, disturbances (finite_time_ctrl.sensors, .estimators,
+// .actuators, .disturbances).
 //
 // Each twin is the same equation as its Python class, which stays the
 // readable reference; tests/unit/engine/test_stage_agreement.py runs both.
@@ -55,6 +56,27 @@ class SensorTwin {
   virtual void bind(const Draws &) {}
 };
 
+// What an estimator gives the law (finite_time_ctrl.estimators.Estimate):
+// the estimated state, and a lumped acceleration disturbance w [rad/s^2]
+// where has_w (None in Python otherwise).
+struct Estimated {
+  Vec q, v, w;
+  bool has_w = false;
+};
+
+class EstimatorTwin {
+ public:
+  virtual ~EstimatorTwin() = default;
+  // Estimator.estimate for one member: the estimate from this instant's
+  // measurement and the law's torque over the previous period (command,
+  // nullptr at the first instant: PipelineState.command), on the law's
+  // dynamics with the law's Data. The estimate is the twin's own, valid
+  // until its next call.
+  virtual const Estimated &estimate(const Dynamics &dyn, Data &data,
+                                    const Clock &clock, const Measured &y,
+                                    const Vec *command) = 0;
+};
+
 class ActuatorTwin {
  public:
   virtual ~ActuatorTwin() = default;
@@ -82,6 +104,7 @@ struct StageEntry {
 };
 
 const std::vector<StageEntry<SensorTwin>> &sensors();
+const std::vector<StageEntry<EstimatorTwin>> &estimators();
 const std::vector<StageEntry<ActuatorTwin>> &actuators();
 const std::vector<StageEntry<DisturbanceTwin>> &disturbances();
 

@@ -20,6 +20,12 @@ sensors.Noise`) draws them here, in NumPy, a chunk at a time, by its own
 (:func:`finite_time_ctrl._groups.pipeline_groups`): both paths see the
 same samples.
 
+An estimator's twin is told what the NumPy pipeline tells the stage
+(:meth:`~finite_time_ctrl.Pipeline.control`): the measurement of the
+instant and the law's torque of the previous one, before the actuators,
+none at the first instant; its estimate (with the disturbance ``w`` of an
+observer that has one) is what the law reads.
+
 The engine runs :func:`finite_time_ctrl._loop.run_loop`'s loop in C++,
 one chunk of control periods per call (at most
 :data:`~finite_time_ctrl._loop.CHUNK`, and :data:`ROBOT_STEPS_PER_CALL`
@@ -116,11 +122,9 @@ def why_not(plant, pipelines, disturbances, dt) -> str | None:
                 reason = _stage_reason(part, kind, robot)
                 if reason is not None:
                     return reason
-        if not p.estimator.is_identity:
-            return (
-                f"the estimator {type(p.estimator).__name__} has no twin in "
-                f"the engine"
-            )
+        reason = _estimator_reason(p.estimator, robot)
+        if reason is not None:
+            return reason
         reason = _law_reason(p.law)
         if reason is not None:
             return reason
@@ -174,6 +178,24 @@ def _stage_reason(stage, kind, robot) -> str | None:
     ):
         return f"the {kind} {type(stage).__name__} has no draws to give"
     return None
+
+
+def _estimator_reason(estimator, robot) -> str | None:
+    """Why the engine has no twin of an estimator, or None.
+
+    The identity needs none (both loops skip it). A twin runs the law's
+    dynamics (an observer's commanded acceleration), so the estimator
+    must be built on the law's robot itself.
+    """
+    reason = _stage_reason(estimator, "estimator", robot)
+    if reason is None and not estimator.is_identity:
+        if estimator.robot is not robot:
+            return (
+                f"the estimator {type(estimator).__name__} is built on a "
+                f"robot other than the law's; its twin runs the law's "
+                f"dynamics"
+            )
+    return reason
 
 
 def _law_reason(law) -> str | None:
@@ -320,7 +342,7 @@ class Plan:
             spec = stages[kind][name]
             return {
                 "name": name,
-                "parameters": parameters(s, spec["parameters"], nv),
+                "parameters": parameters(s, spec["parameters"], nv, dt=dt),
             }
 
         #: One entry per stage and group that draws: [stage, its state].
@@ -338,6 +360,12 @@ class Plan:
                     feed = len(self.feeds)
                     self.feeds.append([s, s.init_state(len(rows))])
                 sensors.append((described_s, feed))
+            estimator = group.item.estimator
+            estimator = (
+                None
+                if estimator.is_identity
+                else stage(estimator, "estimator")
+            )
             for r, i in enumerate(rows):
                 p = pipelines[int(i)]
                 members[int(i)] = {
@@ -346,6 +374,7 @@ class Plan:
                         d if f is None else {**d, "draws": (f, r)}
                         for d, f in sensors
                     ],
+                    "estimator": estimator,
                     "actuators": [
                         stage(s, "actuator")
                         for s in parts(p.actuator, "actuator")

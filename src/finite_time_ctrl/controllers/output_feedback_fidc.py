@@ -66,6 +66,10 @@ class OutputFeedbackFIDC(InverseDynamicsController):
     gain_names = ("Kp", "Kd", "degree", "omega", "rho")
     parameter_names = (*gain_names, "disturbance", "discretization")
     cli_name = "ofidc"
+    #: Its C++ twin in the engine (src/engine/laws.cpp): FIDC's
+    #: acceleration at the exponents of ``degree``; its observer's twin is
+    #: the estimator's (src/engine/estimators.cpp).
+    engine_name = "ofidc"
     label = "OF-FIDC"
     #: The paper's arm's tuning for 12-bit encoders or 1e-4 rad of noise,
     #: 20 % more mass and 2 N m (docs/real_sensors.md); ``ftc design

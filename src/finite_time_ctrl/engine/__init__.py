@@ -181,25 +181,32 @@ def _new_handle(robot):
     )
 
 
-def parameters(stage, specs, nv: int, nested=None) -> dict:
+def parameters(stage, specs, nv: int, nested=None, dt=None) -> dict:
     """Return what an engine twin reads of a stage, by name.
 
     The engine's table entry of the twin lists its parameters as ``(name,
     kind, optional)``; each is the stage's attribute of that name, given
     by kind: ``"joint"`` a float64 vector (nv,) (a scalar broadcast),
     ``"scalar"`` one float, ``"numbers"`` a flat float64 vector, ``"word"``
-    a string; ``"law"`` and ``"plant"`` are described by ``nested(kind,
-    value)``. An optional parameter that is None is left out.
+    a string; ``"per_period"`` the stage's method of that name called at
+    the period ``dt``, as a flat float64 vector (constants the stage
+    derives from the period, made by the stage itself); ``"law"`` and
+    ``"plant"`` are described by ``nested(kind, value)``. An optional
+    parameter that is None is left out.
 
     Args:
         stage: The law or stage.
         specs: The entry's parameters, ``[(name, kind, optional), ...]``.
         nv: The robot's velocity size.
         nested: ``nested(kind, value)`` describes a law or a plant.
+        dt: The control period [s] the ``"per_period"`` parameters are
+            made at.
     """
     out = {}
     for name, kind, optional in specs:
         value = getattr(stage, name)
+        if kind == "per_period":
+            value = value(dt)
         if value is None and optional:
             continue
         if kind == "joint":
@@ -208,7 +215,7 @@ def parameters(stage, specs, nv: int, nested=None) -> dict:
             )
         elif kind == "scalar":
             value = np.array([float(value)])
-        elif kind == "numbers":
+        elif kind in ("numbers", "per_period"):
             value = np.ascontiguousarray(np.asarray(value, float).ravel())
         elif kind == "word":
             value = str(value)

@@ -76,6 +76,9 @@ class HomogeneousObserver(Estimator):
     """
 
     cli_name = "homogeneous_observer"
+    #: Its C++ twin in the engine (src/engine/estimators.cpp), which reads
+    #: the gains of :meth:`correction_gains` at the loop's period.
+    engine_name = "homogeneous_observer"
     parameter_names = (
         "omega",
         "degree",
@@ -178,6 +181,20 @@ class HomogeneousObserver(Estimator):
                 f"{self.discretization} correction's gains are not "
                 f"positive; lower omega or the period"
             )
+
+    def correction_gains(self, dt) -> np.ndarray:
+        r"""Return the gains of the correction at the period ``dt``.
+
+        K (n, nv) of the explicit correction :math:`\Delta\hat x = K
+        \psi(e^-)`, or G (n, n, nv) of the implicit one :math:`\Delta\hat
+        x = G \psi(s)` (:mod:`.observer_gains`): constants of the period,
+        made once per period (what the engine's twin is given).
+
+        Args:
+            dt: The control period [s].
+        """
+        K, G = self._gains(dt)
+        return K if G is None else G
 
     def init_state(self, n):
         """Return no estimate yet: the first measurement starts it."""

@@ -9,6 +9,7 @@ import finite_time_ctrl as ftc
 from finite_time_ctrl import actuators, disturbances, engine, sensors
 from finite_time_ctrl.actuators import TorqueDelay
 from finite_time_ctrl.disturbances import TorqueDisturbance
+from finite_time_ctrl.estimators import HomogeneousObserver
 from finite_time_ctrl.paper import Q0
 from finite_time_ctrl.sensors import Noise
 from finite_time_ctrl.trajectories import PaperTrajectory
@@ -171,12 +172,14 @@ def test_the_engine_knows_stages_by_name(arm):
         "disturbance": [
             TorqueDisturbance(arm, kind, 1.0) for kind in disturbances.KINDS
         ],
+        "estimator": [HomogeneousObserver(arm)],
     }
+    assert set(built) == set(table)
     for kind, stages in built.items():
         assert {type(s).engine_name for s in stages} == set(table[kind])
         for s in stages:
             entry = table[kind][type(s).__dict__["engine_name"]]
-            given = engine.parameters(s, entry["parameters"], arm.nv)
+            given = engine.parameters(s, entry["parameters"], arm.nv, dt=1e-3)
             for name, what, optional in entry["parameters"]:
                 if name not in given:
                     assert optional and getattr(s, name) is None, (s, name)
@@ -189,11 +192,13 @@ def test_the_engine_knows_stages_by_name(arm):
         assert chain.__dict__.get("engine_name") is None
 
 
-def test_the_engine_knows_laws_and_integrators_by_name():
+def test_the_engine_knows_laws_and_integrators_by_name(arm):
     """One table both sides read: each built-in law's engine_name is in
     the engine's table, whose gains are the very gains the class
-    declares."""
+    declares; those of a law's own observer (OutputFeedbackFIDC's omega
+    and rho) are its estimator twin's to read."""
     laws = engine.core().law_table()
+    estimators = engine.core().stage_table()["estimator"]
     named = {ftc.controllers.SampledDampingCompensation.engine_name}
     for name, cls in ftc.registry.of("law").classes().items():
         twin = cls.__dict__.get("engine_name")
@@ -203,7 +208,13 @@ def test_the_engine_knows_laws_and_integrators_by_name():
         gains = {
             p for p, kind, _ in laws[twin]["parameters"] if kind == "joint"
         }
-        assert gains == set(cls.gain_names), name
+        rest = set(cls.gain_names) - gains
+        if rest:
+            law = cls(arm, **cls.default_gains_for(arm, arm.neutral()))
+            observer = law.default_estimator()
+            assert type(observer).__dict__["engine_name"] in estimators
+            assert rest <= set(observer.parameter_names), name
+        assert gains <= set(cls.gain_names), name
     assert named == set(laws)
     assert laws["sampled_damping"]["parameters"] == [("inner", "law", False)]
     assert engine.core().integrator_names() == [
