@@ -5,6 +5,8 @@ Usage (from a clone, after ``pip install ".[bench]"``)::
     python benchmarks/bench_conditions.py            # about 30 min
     python benchmarks/bench_conditions.py --quick    # a smoke test
     python benchmarks/bench_conditions.py --only stiff track
+    python benchmarks/bench_conditions.py --only families \
+        --families ideal ofidc_from_encoders --idle-only
 
 Writes ``results/conditions-<date>T<time>.md`` and ``.json``. As in
 ``bench_engine.py``, every case of a group is timed round-robin, one
@@ -36,7 +38,8 @@ taken between timings made under the same machine load. The groups:
   torque delay, on the engine's threads and on the NumPy path.
 
 Each group except compare is timed idle and under load (two busy
-processes, one per core, started here).
+processes, one per core, started here), or idle only (``--idle-only``:
+on a machine others share, where the load is already there).
 """
 
 from __future__ import annotations
@@ -126,12 +129,17 @@ def _law_for(case, kind):
     return ftc.SampledFIDC(case.robot, Kp=fidc.Kp, Kd=fidc.Kd, a1=0.5)
 
 
-def family_cases(robot_name: str, engines=("cpp", "numpy")) -> dict:
-    """Each family's rollout on each path; the ideal loop's bare calls."""
+def family_cases(robot_name: str, engines=("cpp", "numpy"), only=None) -> dict:
+    """Each family's rollout on each path; the ideal loop's bare calls.
+
+    ``only``: the families to time (all if None).
+    """
     case = _models.load(robot_name)
     families = _family_stages(case.robot)
     cases = {}
     for family, stages in families.items():
+        if only is not None and family not in only:
+            continue
         stages = dict(stages)
         ctrl = _law_for(case, stages.pop("law", None))
         for which in engines:
@@ -291,15 +299,17 @@ def _medians(times) -> dict:
     return {k: statistics.median(v) for k, v in times.items()}
 
 
-def measure(groups, repeat, min_time) -> dict:
+def measure(groups, repeat, min_time, families=None, loads=None) -> dict:
     out = {}
-    for load_label, load in (("idle", 0), ("under load", 2)):
+    for load_label, load in loads or (("idle", 0), ("under load", 2)):
         r = out.setdefault(load_label, {})
         with busy(load):
             if "families" in groups:
                 r["families"] = {}
                 for robot in ("panda", "paper_2dof"):
-                    t = _round_robin(family_cases(robot), repeat, min_time)
+                    t = _round_robin(
+                        family_cases(robot, only=families), repeat, min_time
+                    )
                     fam = {}
                     for key in t:
                         if key == "bare_cpp" or not key.startswith("cpp"):
@@ -478,6 +488,18 @@ def main(argv=None):
     parser.add_argument("--min-time", type=float, default=0.2)
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--only", nargs="+", choices=GROUPS, default=GROUPS)
+    parser.add_argument(
+        "--families",
+        nargs="+",
+        choices=sorted(_family_stages(ftc.load_robot("paper_2dof"))),
+        default=None,
+        help="the condition families to time (all by default)",
+    )
+    parser.add_argument(
+        "--idle-only",
+        action="store_true",
+        help="time without the two busy processes of the 'under load' run",
+    )
     parser.add_argument("--out", type=Path, default=HERE / "results")
     args = parser.parse_args(argv)
     if not engine.available():
@@ -506,10 +528,19 @@ def main(argv=None):
             ""
             if set(args.only) == set(GROUPS)
             else " --only " + " ".join(args.only)
-        ),
+        )
+        + ("" if args.families is None else " --families ")
+        + " ".join(args.families or ())
+        + (" --idle-only" if args.idle_only else ""),
     }
     start = time.perf_counter()
-    r = measure(set(args.only), args.repeat, args.min_time)
+    r = measure(
+        set(args.only),
+        args.repeat,
+        args.min_time,
+        families=args.families,
+        loads=(("no added load", 0),) if args.idle_only else None,
+    )
     env["seconds"] = round(time.perf_counter() - start)
     env["load_after"] = [round(x, 2) for x in os.getloadavg()]
     stem = "conditions-" + _dt.datetime.now(_dt.timezone.utc).strftime(
