@@ -2,8 +2,8 @@
 
 ``pip install .`` compiles ``finite_time_ctrl.engine._core`` (C++, against
 the C++ library of the exact ``pin`` wheel installed). It runs a whole
-rollout of the built-in stages (every law, sensor, actuator and
-disturbance the library ships) on a
+rollout of the built-in stages (every law, sensor, estimator, actuator
+and disturbance the library ships) on a
 :class:`~finite_time_ctrl.plants.PinocchioPlant` with a built-in
 integrator (RK4, midpoint, semi-implicit Euler, and the exponential RK4
 of stiff dissipation), with no Python call per step, and a batch in
