@@ -28,19 +28,25 @@ tested here:
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import pytest
 
 import finite_time_ctrl as ftc
-from finite_time_ctrl import disturbances, sensors
+from finite_time_ctrl import actuators, disturbances, sensors
 from finite_time_ctrl.estimators import HomogeneousObserver
 from finite_time_ctrl.trajectories import PaperTrajectory, Sinusoid
 
 from .test_stage_agreement import gap, identical, sensitivity
 
 DT = 1e-3  # [s]
+
+
+@functools.lru_cache(maxsize=None)
+def _pow_is_libm(exponents: tuple) -> bool:
+    return numpy_pow_is_libm(exponents)
 
 
 def numpy_pow_is_libm(exponents) -> bool:
@@ -77,7 +83,7 @@ def same_operations(robot, exponents) -> bool:
     (held per call to 1e-12 by test_agreement.py).
     """
     mimic_solve = robot.has_mimic and robot.nv > 2
-    return not mimic_solve and numpy_pow_is_libm(exponents)
+    return not mimic_solve and _pow_is_libm(tuple(exponents))
 
 
 def agree(plant, controller, trajectory, q0, **kw):
@@ -230,9 +236,20 @@ def test_a_batch_with_shared_and_own_stages(arms):
             sensor=[noise, sensors.VelocityFromPositions(robot, 30.0)],
         ),
         ftc.Pipeline(first, sensor=sensors.PositionsOnly(robot)),
+        # The observer is told the law's torque, not the delayed one, nor
+        # the clipped one.
+        ftc.Pipeline(
+            first, sensor=noise, actuator=actuators.TorqueDelay(robot, 2)
+        ),
+        ftc.Pipeline(
+            ofidc(robot, discretization="implicit"),
+            sensor=noise,
+            actuator=actuators.Saturation(robot, 3.0),  # [N m]
+        ),
     ]
-    q0 = np.tile(start(robot), (6, 1)) + 0.01 * np.arange(6)[:, None]
-    kw = dict(t_final=0.3, dt=DT, saturate=True)
+    n = len(pipelines)
+    q0 = np.tile(start(robot), (n, 1)) + 0.01 * np.arange(n)[:, None]
+    kw = dict(t_final=0.3, dt=DT)  # the last member saturates
     cpp, numpy = (
         ftc.simulate_batch(
             robot, pipelines, reference(robot), q0, engine=e, **kw
@@ -246,6 +263,7 @@ def test_a_batch_with_shared_and_own_stages(arms):
         )
     for x, y in zip(cpp, numpy):
         identical(x, y)
+    assert cpp[-1].saturated.any()
     one = ftc.simulate_batch(
         robot,
         pipelines,
