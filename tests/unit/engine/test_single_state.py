@@ -8,7 +8,7 @@ import pytest
 import finite_time_ctrl as ftc
 from finite_time_ctrl import engine, registry
 
-LAWS = ("fidc", "idc", "ctsm", "cfpd", "pid")
+LAWS = ("fidc", "idc", "ctsm", "cfpd", "pid", "ofidc")
 
 
 def controller(name, robot):
