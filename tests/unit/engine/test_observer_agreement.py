@@ -36,6 +36,7 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl import actuators, disturbances, sensors
+from finite_time_ctrl.controllers import SampledDampingCompensation
 from finite_time_ctrl.estimators import HomogeneousObserver
 from finite_time_ctrl.trajectories import PaperTrajectory, Sinusoid
 
@@ -213,6 +214,38 @@ def test_the_observer_before_another_law(arms):
             sensor=SENSORS["encoders"](robot),
             estimator=observer,
         )
+
+
+@pytest.mark.parametrize("damping", ["none", "mild"])
+def test_the_damping_compensation_cancels_the_observers_w(damping):
+    """SampledDampingCompensation(FIDC) at the observer's estimates: its
+    wrapped law alone without dissipation (the same operations), its
+    Taylor series in T A with mild damping (another evaluation of the same
+    functions, test_stage_agreement.py: held to the loop's sensitivity)."""
+    robot = ftc.load_robot("paper_2dof")
+    if damping == "mild":
+        robot.damping = [3.0, 2.0]  # [N m s/rad]
+    law = SampledDampingCompensation(ftc.FIDC(robot, Kp=50, Kd=25, a1=0.6))
+    observer = HomogeneousObserver(robot, 30.0, degree=-0.2)
+    kw = dict(
+        t_final=0.2,
+        dt=DT,
+        sensor=SENSORS["encoders"](robot),
+        estimator=observer,
+    )
+    traj, q0 = reference(robot), start(robot)
+    if damping == "none":
+        agree(robot, law, traj, q0, **kw)
+        return
+    x, y = (
+        ftc.simulate(robot, law, traj, q0, engine=e, **kw)
+        for e in ("cpp", "numpy")
+    )
+    assert x.engine == "cpp" and (x.status, x.message) == (
+        y.status,
+        y.message,
+    )
+    assert gap(x, y) <= sensitivity(robot, law, traj, q0, y, **kw)
 
 
 def test_a_batch_with_shared_and_own_stages(arms):
