@@ -445,3 +445,43 @@ def test_the_engine_reads_the_observer_by_name(arms):
         np.testing.assert_array_equal(given["exponents"], observer.exponents)
         assert given["discretization"] == discretization
         assert given["disturbance"].tolist() == [1.0]
+
+
+def test_a_misdescribed_observer_is_refused_by_name(arms):
+    """The twin checks what it is given against its table and its order."""
+    from finite_time_ctrl import engine
+    from finite_time_ctrl._compiled_loop import plant_description
+
+    robot = arms["paper"]
+    law = ofidc(robot)
+    observer = law.default_estimator()
+    laws, stages = engine.core().law_table(), engine.core().stage_table()
+    law_spec = {
+        "name": "ofidc",
+        "parameters": engine.parameters(
+            law, laws["ofidc"]["parameters"], robot.nv
+        ),
+    }
+    entry = stages["estimator"]["homogeneous_observer"]
+    given = engine.parameters(observer, entry["parameters"], robot.nv, dt=DT)
+
+    def build(**changes):
+        member = {
+            "law": law_spec,
+            "estimator": {
+                "name": "homogeneous_observer",
+                "parameters": {**given, **changes},
+            },
+        }
+        plant = plant_description(ftc.PinocchioPlant(robot), DT)
+        engine.core().Batch(engine.dynamics(robot), plant, DT, [member])
+
+    build()  # as described, it is built
+    with pytest.raises(ValueError, match="correction_gains must have 6"):
+        build(correction_gains=np.ones(4))
+    with pytest.raises(ValueError, match="exponents must have 3 values"):
+        build(exponents=np.array([0.9, 0.8]))
+    with pytest.raises(ValueError, match="discretization must be"):
+        build(discretization="rk4")
+    with pytest.raises(ValueError, match="reads the parameter 'rho'"):
+        build(rho=None)
