@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "stages.hpp"
 
@@ -32,8 +34,11 @@ double psi(double e, double rho, double alpha) {
 }
 
 // HomogeneousObserver.estimate: the extended state observer of degree d
-// on the double integrator q'' = a + w per joint, a the law's torque
-// through the nominal forward dynamics at the estimates. The prediction
+// in [-1/3, 0] on the double integrator q'' = a + w per joint, a the
+// law's torque through the nominal forward dynamics at the estimates (the
+// homogeneous observers of [AndrieuPralyAstolfi2008]; d = -1/3 is the
+// robust exact differentiator of [Levant2003] with the model as input;
+// docs/real_sensors.md). The prediction
 // is the exact flow over the period T under the held acceleration,
 //   q^- = q (+) (T v + T^2/2 a),  v^- = v + T a,  (a includes w),
 // the correction Delta x = K psi(e^-) (explicit) or G psi(s) with
