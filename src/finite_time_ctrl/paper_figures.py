@@ -131,28 +131,56 @@ def paper_figures(
         ) from err
     out_dir = Path(out_dir)
     paths = []
-    for number, kind, names, title, ylims in PAPER_FIGURES:
-        fig, axes = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
-        for j, ax in enumerate(axes):
-            for name in names:
-                ro = rollouts[name]
-                ax.plot(
-                    ro.t,
-                    getattr(ro, kind)[:, j],
-                    label=name,
-                    **_STYLE[name],
-                )
-            ax.set_ylim(*ylims[j])
-            ax.set_xlim(0.0, float(rollouts[names[0]].t[-1]))
-            ax.set_ylabel(_YLABEL[kind])
-            ax.set_title(f"link {j + 1}", fontsize=10)
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="upper right", fontsize=8)
-        axes[-1].set_xlabel("time [s]")
-        fig.suptitle(f"Fig. {number}. {title}", fontsize=11)
-        fig.tight_layout()
+    for number, *_ in PAPER_FIGURES:
+        fig = paper_figure(number, rollouts)
         path = out_dir / f"fig{number:02d}.{fmt}"
         atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=dpi))
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def paper_figure(number: int, rollouts: dict):
+    """Return Fig. ``number`` of [SuZheng2011]_ drawn from ``rollouts``.
+
+    One panel per link on the paper's y-range; the legend sits above the
+    panels, outside them, so it covers no curve.
+
+    Args:
+        number: 1 to 10.
+        rollouts: As for :func:`paper_figures`.
+
+    Returns:
+        The matplotlib figure (close it with ``plt.close``).
+
+    Raises:
+        KeyError: If ``number`` is not a figure of the paper.
+    """
+    import matplotlib.pyplot as plt
+
+    spec = {f[0]: f for f in PAPER_FIGURES}
+    _, kind, names, title, ylims = spec[number]
+    fig, axes = plt.subplots(
+        2, 1, figsize=(6.4, 5.8), sharex=True, layout="constrained"
+    )
+    for j, ax in enumerate(axes):
+        for name in names:
+            ro = rollouts[name]
+            ax.plot(ro.t, getattr(ro, kind)[:, j], label=name, **_STYLE[name])
+        ax.set_ylim(*ylims[j])
+        ax.set_xlim(0.0, float(rollouts[names[0]].t[-1]))
+        ax.set_ylabel(_YLABEL[kind])
+        ax.set_title(f"link {j + 1}", fontsize=10)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"Fig. {number}. {title}", fontsize=11)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(
+        handles,
+        labels,
+        loc="outside upper center",
+        ncols=len(names),
+        fontsize=8,
+        frameon=False,
+    )
+    return fig

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..figure_labels import factor_label, metric_label
+
 #: The folder of the figures inside a study's output.
 FOLDER = "figures"
 
@@ -30,32 +32,57 @@ def draw_figures(members, study, metric, out, fmt="png", dpi=110.0):
     ok = members[members["success"] & np.isfinite(members[metric])]
     paths = []
     for f in study.factors:
-        fig, ax = plt.subplots(figsize=(5.0, 3.4))
-        for name, rows in ok.groupby("controller", sort=True):
-            if f.is_grid:
-                g = rows.groupby(f.name)[metric]
-                x = np.array(g.mean().index, dtype=float)
-                ax.plot(x, g.mean().to_numpy(), marker="o", label=name)
-                ax.fill_between(
-                    x, g.min().to_numpy(), g.max().to_numpy(), alpha=0.25
-                )
-            else:
-                ax.scatter(rows[f.name], rows[metric], s=10, label=name)
-        ax.set_xlabel(f.name)
-        ax.set_ylabel(f"{metric} (worst joint)")
-        ax.set_title(f"{study.name}: {metric} against {f.name}")
-        if len(ax.get_legend_handles_labels()[0]):
-            ax.legend(fontsize=8)
-        fig.tight_layout()
+        fig = factor_figure(ok, study, f, metric)
         paths.append(_save(fig, out, f"{metric}_vs_{f.name}", fmt, dpi))
         plt.close(fig)
     grid = [f for f in study.factors if f.is_grid]
     if len(grid) >= 2:
-        paths.append(_heat_map(ok, grid[:2], metric, study, out, fmt, dpi))
+        fig = heat_map(ok, grid[:2], metric, study)
+        fx, fy = grid[:2]
+        stem = f"{metric}_map_{fx.name}_{fy.name}"
+        paths.append(_save(fig, out, stem, fmt, dpi))
+        plt.close(fig)
     return paths
 
 
-def _heat_map(ok, factors, metric, study, out, fmt, dpi):
+def factor_figure(ok, study, f, metric):
+    """Return the figure of ``metric`` against the factor ``f``.
+
+    Args:
+        ok: The successful members with a value of ``metric``.
+        study: The study.
+        f: One of its factors.
+        metric: The metric column.
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    for name, rows in ok.groupby("controller", sort=True):
+        if f.is_grid:
+            g = rows.groupby(f.name)[metric]
+            x = np.array(g.mean().index, dtype=float)
+            ax.plot(x, g.mean().to_numpy(), marker="o", label=name)
+            ax.fill_between(
+                x, g.min().to_numpy(), g.max().to_numpy(), alpha=0.25
+            )
+        else:
+            ax.scatter(rows[f.name], rows[metric], s=10, label=name)
+    ax.set_xlabel(factor_label(f.name))
+    ax.set_ylabel(metric_label(metric))
+    fig.suptitle(study.name, fontsize=10)
+    spread = "mean and range of the seeds" if f.is_grid else "every member"
+    ax.set_title(f"worst joint: {spread}", fontsize=9)
+    if len(ax.get_legend_handles_labels()[0]):
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def heat_map(ok, factors, metric, study):
+    """Return the map of the mean ``metric`` over two grid factors.
+
+    One panel per controller; the colour bar carries the metric's unit.
+    """
     import matplotlib.pyplot as plt
 
     fx, fy = factors
@@ -71,14 +98,13 @@ def _heat_map(ok, factors, metric, study, out, fmt, dpi):
         image = ax.imshow(table.to_numpy(), origin="lower", aspect="auto")
         ax.set_xticks(range(table.shape[1]), [f"{v:g}" for v in table.columns])
         ax.set_yticks(range(table.shape[0]), [f"{v:g}" for v in table.index])
-        ax.set_xlabel(fx.name)
-        ax.set_ylabel(fy.name)
-        ax.set_title(f"{name}: mean {metric}")
-        fig.colorbar(image, ax=ax)
+        ax.set_xlabel(factor_label(fx.name))
+        ax.set_ylabel(factor_label(fy.name))
+        ax.set_title(f"{name}: mean over seeds and other factors", fontsize=9)
+        fig.colorbar(image, ax=ax, label=metric_label(metric))
+    fig.suptitle(f"{study.name}: worst joint", fontsize=10)
     fig.tight_layout()
-    path = _save(fig, out, f"{metric}_map_{fx.name}_{fy.name}", fmt, dpi)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def _save(fig, out, stem, fmt, dpi):
