@@ -19,7 +19,7 @@ from ..exceptions import SettingError, ShapeError, ViewerWarning
 from ..robot import Robot
 from ..rollout import ARRAYS, Rollout
 from ..tip_frame import tip_frame
-from . import _scene
+from . import _captions, _scene
 
 #: Pixel aspect ratio the camera is fitted for (a typical browser window).
 ASPECT = 16 / 9
@@ -27,6 +27,9 @@ ASPECT = 16 / 9
 _GAP = 0.25
 #: Most points drawn per end-effector trace.
 _TRACE_POINTS = 2000
+#: meshcat's floor grid: 40 squares a side, of 0.5 m at scale 1.
+_MESHCAT_CELLS = 40
+_MESHCAT_CELL = 0.5
 
 
 def as_rollout_dict(rollouts) -> dict[str, Rollout]:
@@ -155,6 +158,10 @@ class Layout:
         target: Camera target in world coordinates, shape (3,), [m]; the
             scene is drawn shifted by ``-target``.
         position: Camera position in world coordinates, shape (3,), [m].
+        floor: Height of the floor grid in world coordinates: the
+            robot's lowest point over the frames shown [m].
+        grid_cell: Side of the grid's squares [m], or ``None`` if the
+            grid is hidden (a side view).
     """
 
     actors: list
@@ -162,6 +169,8 @@ class Layout:
     frames: list
     target: np.ndarray
     position: np.ndarray
+    floor: float = 0.0
+    grid_cell: float | None = None
 
     @property
     def n_frames(self) -> int:
@@ -219,12 +228,23 @@ def build(
     cloud = np.vstack(clouds)
     target, position = _scene.fit_camera(cloud, ASPECT)
     right = _scene.image_horizontal(target, position)
+    view = (position - target) / np.linalg.norm(position - target)
+    up = np.cross(view, right)
     width = float(np.ptp(cloud @ right)) + 0.3
     step = width * (1 + _GAP)
     n = len(named)
     offsets = [(i - (n - 1) / 2) * step * right for i in range(n)]
+    # Side by side, each robot gets its own name tag above it.
+    captions = (
+        [_captions.place(label, cloud, right, up, width) for label in named]
+        if n > 1
+        else []
+    )
     if n > 1:
-        everything = np.vstack([cloud + off for off in offsets])
+        everything = np.vstack(
+            [cloud + off for off in offsets]
+            + [c.corners() + off for c, off in zip(captions, offsets)]
+        )
         target, position = _scene.fit_camera_along(
             everything, position - target, ASPECT
         )
@@ -232,19 +252,36 @@ def build(
     # the target is there.
     offsets = [off - target for off in offsets]
     view = position - target
+    # The floor at the robot's lowest point over the motion (its base, if
+    # nothing reaches below it), so the grid never cuts through the arm,
+    # and only somewhat wider than the robots: meshcat's 20 m grid shows
+    # a 1 m arm nothing but its far edge, a line across the robot.
+    shown = [
+        qs[idx]
+        for r, idx in zip(named.values(), frames)
+        for qs in (r.q, r.q_d)
+    ]
+    floor = _scene.lowest_point(robot, np.vstack(shown))
+    spread = np.vstack([cloud + off for off in offsets])
+    cell = grid_cell(float(np.ptp(spread[:, :2], axis=0).max()))
     # A position, not a transform: that would drop the grid's own turn
     # into the x-y plane.
-    vis["/Grid"].set_property("position", [float(x) for x in -target])
+    grid = -target + [0.0, 0.0, floor]
+    vis["/Grid"].set_property("position", [float(x) for x in grid])
+    vis["/Grid"].set_property("scale", [cell / _MESHCAT_CELL] * 3)
     vis["/Axes"].set_property("visible", False)
     if abs(view[2]) < 0.3 * np.linalg.norm(view):
         # Seen from the side, the floor grid is only a line across.
         vis["/Grid"].set_property("visible", False)
+        cell = None
     actors = []
     for (label, r), idx, off in zip(named.items(), frames, offsets):
         actor = _scene.add_actor(
             vis, robot, label, ghost=ghost, offset=off, ee_frame=ee
         )
         actor.display(r.q[idx[0]], r.q_d[idx[0]])
+        if captions:
+            _captions.add(vis, f"{label}/caption", captions[len(actors)])
         if traces:
             # Denser than the frames (the transient is fast), at most
             # _TRACE_POINTS points: 12 bytes each in the page.
@@ -252,7 +289,32 @@ def build(
             _scene.add_traces(actor, r.q[::every], r.q_d[::every])
         actors.append(actor)
     _scene.set_camera(vis, view)
-    return Layout(actors, list(named.values()), frames, target, position)
+    return Layout(
+        actors,
+        list(named.values()),
+        frames,
+        target,
+        position,
+        floor=floor,
+        grid_cell=cell,
+    )
+
+
+def grid_cell(span: float) -> float:
+    """Return the side of the floor grid's squares for robots ``span`` wide.
+
+    The grid (:data:`_MESHCAT_CELLS` squares a side) covers at least
+    twice the span, with squares of 1, 2 or 5 times a power of ten [m].
+
+    Args:
+        span: Widest horizontal extent of everything drawn [m].
+    """
+    need = 2.0 * max(span, 0.1) / _MESHCAT_CELLS
+    decade = 10.0 ** np.floor(np.log10(need))
+    for k in (1.0, 2.0, 5.0, 10.0):
+        if k * decade >= need * (1 - 1e-9):
+            return float(k * decade)
+    return float(10.0 * decade)  # pragma: no cover - k = 10 always fits
 
 
 def _joint_origins(robot: Robot, rollouts) -> np.ndarray:

@@ -205,6 +205,87 @@ def frame_positions(robot: Robot, qs, frame: str) -> np.ndarray:
     return out
 
 
+#: Most configurations :func:`lowest_point` looks at (evenly spaced).
+_FLOOR_SAMPLES = 256
+
+
+def lowest_point(robot: Robot, qs, gm: pin.GeometryModel | None = None):
+    """Return the lowest height any visual geometry reaches over ``qs``.
+
+    Exact for meshes (their vertices), boxes, cylinders, spheres and
+    capsules; any other shape counts by its bounding box, which lies at or
+    below it. At most :data:`_FLOOR_SAMPLES` configurations, evenly spaced
+    with the first and last, are looked at.
+
+    Args:
+        robot: The robot.
+        qs: Configurations, shape (F, nq).
+        gm: Its visual model; :func:`visual_model` if ``None``.
+
+    Returns:
+        The lowest world z [m]; 0 if the robot has no visual geometry.
+    """
+    gm = visual_model(robot) if gm is None else gm
+    qs = np.asarray(qs, dtype=float).reshape(-1, robot.nq)
+    if len(qs) > _FLOOR_SAMPLES:
+        pick = np.linspace(0, len(qs) - 1, _FLOOR_SAMPLES).round()
+        qs = qs[pick.astype(int)]
+    local = [_lowest_local(obj.geometry) for obj in gm.geometryObjects]
+    if not local:
+        return 0.0
+    gd = pin.GeometryData(gm)
+    data = robot.model.createData()
+    low = math.inf
+    for q in qs:
+        pin.forwardKinematics(robot.model, data, q)
+        pin.updateGeometryPlacements(robot.model, data, gm, gd)
+        for g, lowest in enumerate(local):
+            M = gd.oMg[g]
+            low = min(low, M.translation[2] + lowest(M.rotation[2]))
+    return float(low)
+
+
+def _lowest_local(geometry):
+    """Return the lowest height of ``geometry`` as a function of R[2, :].
+
+    The world height of a local point p is ``t_z + R[2, :] @ p``, so the
+    lowest one, given the bottom row ``r`` of the rotation, is the minimum
+    of ``r @ p`` over the shape (its support function along -z).
+    """
+    kind = type(geometry).__name__
+    if hasattr(geometry, "vertices"):
+        points = np.asarray(geometry.vertices(), dtype=float)
+        return lambda r: float((points @ r).min())
+    if kind == "Box":
+        h = np.abs(np.asarray(geometry.halfSide, dtype=float))
+        return lambda r: -float(np.abs(r) @ h)
+    if kind == "Sphere":
+        return lambda r: -float(geometry.radius)
+    if kind in ("Cylinder", "Capsule"):
+        radius, half = float(geometry.radius), float(geometry.halfLength)
+        cap = kind == "Capsule"
+
+        def lowest(r):
+            axial = half * abs(r[2])
+            if cap:
+                return -(axial + radius)
+            return -(axial + radius * math.sqrt(max(0.0, 1.0 - r[2] ** 2)))
+
+        return lowest
+    geometry.computeLocalAABB()
+    lo = np.asarray(geometry.aabb_local.min_, dtype=float)
+    hi = np.asarray(geometry.aabb_local.max_, dtype=float)
+    corners = np.array(
+        [
+            [x, y, z]
+            for x in (lo[0], hi[0])
+            for y in (lo[1], hi[1])
+            for z in (lo[2], hi[2])
+        ]
+    )
+    return lambda r: float((corners @ r).min())
+
+
 def placements(viz: MeshcatVisualizer, qs) -> tuple[np.ndarray, np.ndarray]:
     """Return each visual object's pose at each configuration.
 

@@ -244,6 +244,7 @@ def page_html(
         "robot": robot.name,
         "ghost": bool(ghost),
         "traces": bool(traces),
+        "grid_cell": layout.grid_cell,
     }
     title = title or f"{robot.name}: {' | '.join(labels)}"
     return render_page(window.state.commands(), info, title)
@@ -283,6 +284,13 @@ def script_json(value) -> str:
     return text
 
 
+def _length(metres: float) -> str:
+    """Return ``0.05`` as ``"5 cm"``, ``2.0`` as ``"2 m"``."""
+    if metres < 1.0:
+        return f"{metres * 100:g} cm"
+    return f"{metres:g} m"
+
+
 def render_page(commands: list[bytes], info: dict, title: str) -> str:
     """Return the HTML of a page that replays ``commands`` on load.
 
@@ -308,6 +316,8 @@ def render_page(commands: list[bytes], info: dict, title: str) -> str:
             "<span style='color:#fff'>white</span>: desired tip path, "
             "<span style='color:#e8187a'>magenta</span>: actual"
         )
+    if info.get("grid_cell"):
+        keys.append(f"floor grid: {_length(info['grid_cell'])} squares")
     return _PAGE.format(
         title=caption,
         caption=caption,
