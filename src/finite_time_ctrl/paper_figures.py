@@ -143,7 +143,7 @@ def paper_figures(
 def paper_figure(number: int, rollouts: dict):
     """Return Fig. ``number`` of [SuZheng2011]_ drawn from ``rollouts``.
 
-    One panel per link on the paper's y-range; the legend sits above the
+    One panel per link on the paper's y-range; the legend sits below the
     panels, outside them, so it covers no curve.
 
     Args:
@@ -178,7 +178,7 @@ def paper_figure(number: int, rollouts: dict):
     fig.legend(
         handles,
         labels,
-        loc="outside upper center",
+        loc="outside lower center",
         ncols=len(names),
         fontsize=8,
         frameon=False,

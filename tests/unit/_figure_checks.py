@@ -59,3 +59,16 @@ def points_under(fig, extent) -> int:
             drawn = (xy[:, 1] >= panel.y0) & (xy[:, 1] <= panel.y1)
             n += int((inside & drawn).sum())
     return n
+
+
+def texts_under(fig, extent, own=()) -> list[str]:
+    """Return the texts, other than ``own``, that overlap ``extent``."""
+    renderer = fig.canvas.get_renderer()
+    out = []
+    for t in texts(fig):
+        if t in own:
+            continue
+        e = t.get_window_extent(renderer)
+        if e.width and e.height and e.overlaps(extent):
+            out.append(t.get_text())
+    return out

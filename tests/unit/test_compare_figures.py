@@ -71,10 +71,16 @@ def test_marks_say_why_a_bar_is_missing():
 
 
 def test_each_mark_is_drawn_at_its_controller(figure):
+    figure.canvas.draw()
     for ax, metric in zip(figure.axes, SHOWN):
         marks = bar_marks(_members(), metric, CONTROLLERS)
         drawn = {round(t.get_position()[0]): t.get_text() for t in ax.texts}
         assert drawn == {i: m for i, m in enumerate(marks) if m}
+        # ... inside its panel, not on or past an edge.
+        renderer = figure.canvas.get_renderer()
+        for t in ax.texts:
+            e = t.get_window_extent(renderer)
+            assert ax.bbox.x0 < e.x0 and e.x1 < ax.bbox.x1, t.get_text()
 
 
 def test_the_caption_explains_every_mark(figure):

@@ -8,7 +8,7 @@ import pytest
 from finite_time_ctrl.paper import paper_rollouts
 from finite_time_ctrl.paper_figures import PAPER_FIGURES, paper_figure
 
-from ._figure_checks import clipped, points_under
+from ._figure_checks import clipped, points_under, texts_under
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -20,7 +20,7 @@ def rollouts():
 
 
 @pytest.mark.parametrize("number", [f[0] for f in PAPER_FIGURES])
-def test_the_legend_covers_no_curve(rollouts, number):
+def test_the_legend_covers_no_curve_and_no_text(rollouts, number):
     fig = paper_figure(number, rollouts)
     try:
         fig.canvas.draw()
@@ -32,6 +32,8 @@ def test_the_legend_covers_no_curve(rollouts, number):
         for legend in legends:
             extent = legend.get_window_extent(renderer)
             assert points_under(fig, extent) == 0
+            # Nor a title, a label or a tick label.
+            assert not texts_under(fig, extent, own=legend.get_texts())
         assert not clipped(fig)
     finally:
         plt.close(fig)

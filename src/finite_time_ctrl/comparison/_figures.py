@@ -97,6 +97,8 @@ def scenario_figure(scenario, rows, controllers):
                     color="tab:red" if mark == "failed" else "0.3",
                     transform=ax.get_xaxis_transform(),
                 )
+        # Every controller's slot, bar or mark: autoscaling sees bars only.
+        ax.set_xlim(-0.6, len(controllers) - 0.4)
         ax.set_xticks(x, controllers, rotation=45, fontsize=8)
         ax.set_title(metric_label(metric), fontsize=9)
     fig.suptitle(
