@@ -32,18 +32,14 @@ _METRICS = {
 }
 _SETTLING = "settling_time_"
 
-#: Words and unit of each factor of a study, by full name or by target
-#: prefix (``gain.``: the gains of Section 5's laws; rad is taken as
-#: dimensionless, so FIDC's ``Kp`` is in 1/s^2 whatever ``a1``).
+#: Words and unit of each factor of a study by its name; a gain's unit is
+#: the one its laws declare (``Controller.gain_units``).
 _FACTORS = {
     "plant.payload_mass": ("payload mass", "kg"),
     "plant.mass_scale": ("mass scale", "-"),
     "plant.viscous_friction": ("added viscous friction", "N m s/rad"),
     "plant.coulomb_friction": ("added Coulomb friction", "N m"),
     "initial.offset": ("initial offset", "rad"),
-    "gain.Kp": ("gain Kp", "1/s²"),
-    "gain.Kd": ("gain Kd", "1/s"),
-    "gain.a1": ("exponent a1", "-"),
     "trajectory.duration": ("reference duration", "s"),
     "trajectory.start": ("reference start", "rad"),
     "trajectory.offset": ("reference offset", "rad"),
@@ -95,19 +91,45 @@ def metric_label(column: str, units=(ROTARY,)) -> str:
     return f"{words} [{_unit(kind, units)}]"
 
 
-def factor_label(name: str) -> str:
+def factor_label(name: str, controllers=()) -> str:
     """Return the axis label of a study factor, with its unit if known.
 
     Args:
         name: The factor's name, ``<target>.<parameter>``.
+        controllers: The registered names of the laws a ``gain.`` factor
+            sets (a study's controllers); its unit is the one they all
+            declare in :attr:`~finite_time_ctrl.Controller.gain_units`.
 
     Returns:
-        For example ``"payload mass [kg]"``; a factor whose unit depends
-        on a law we do not know (a plugin's gain) is named without one:
-        ``"gain k1"``.
+        For example ``"payload mass [kg]"``, ``"gain Kp [1/s²]"`` (FIDC),
+        ``"gain Kp [fidc: 1/s², cfpd: N m]"`` (laws that disagree); a
+        factor whose unit is not known (no laws given, a law that does
+        not declare it) is named without one: ``"gain k1"``.
     """
     if name in _FACTORS:
         words, unit = _FACTORS[name]
         return f"{words} [{unit}]"
     target, _, parameter = name.partition(".")
-    return f"{target} {parameter}" if parameter else name
+    words = f"{target} {parameter}" if parameter else name
+    if target != "gain" or not controllers:
+        return words
+    units = _gain_units(parameter, controllers)
+    if units is None:
+        return words
+    if len(set(units.values())) == 1:
+        return f"{words} [{next(iter(units.values()))}]"
+    return f"{words} [{', '.join(f'{k}: {u}' for k, u in units.items())}]"
+
+
+def _gain_units(gain: str, controllers) -> dict[str, str] | None:
+    """Return each law's unit of ``gain``, or None if one is not known."""
+    from . import registry
+
+    laws = registry.of("law").classes()
+    units = {}
+    for name in controllers:
+        unit = getattr(laws.get(name), "gain_units", {}).get(gain)
+        if unit is None:
+            return None
+        units[name] = unit
+    return units

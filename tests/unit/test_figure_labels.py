@@ -44,8 +44,6 @@ def test_a_prismatic_joint_adds_its_units():
     ("name", "unit"),
     [
         ("plant.payload_mass", "[kg]"),
-        ("gain.Kp", "[1/s²]"),
-        ("gain.a1", "[-]"),
         ("initial.offset", "[rad]"),
         ("trajectory.duration", "[s]"),
         ("condition.disturbance", "[N m]"),
@@ -58,3 +56,28 @@ def test_factors_carry_their_unit(name, unit):
 def test_a_factor_of_unknown_unit_is_named_without_one():
     assert factor_label("gain.k1") == "gain k1"
     assert metric_label("my_metric") == "my_metric"
+
+
+@pytest.mark.parametrize(
+    ("name", "laws", "label"),
+    [
+        ("gain.Kp", ("fidc",), "gain Kp [1/s²]"),
+        ("gain.Kp", ("fidc", "idc", "pid"), "gain Kp [1/s²]"),
+        ("gain.Ki", ("pid",), "gain Ki [1/s³]"),
+        ("gain.a1", ("fidc", "cfpd"), "gain a1 [-]"),
+        # CFPD+ is a torque-level law: its Kp is not FIDC's.
+        ("gain.Kp", ("fidc", "cfpd"), "gain Kp [fidc: 1/s², cfpd: N m]"),
+        ("gain.k1", ("ctsm",), "gain k1"),
+        ("gain.Kp", ("fidc", "no_such_law"), "gain Kp"),
+        ("gain.Kp", (), "gain Kp"),
+    ],
+)
+def test_a_gain_has_the_unit_its_laws_declare(name, laws, label):
+    assert factor_label(name, laws) == label
+
+
+def test_declared_gain_units_name_gains_of_the_law():
+    from finite_time_ctrl import registry
+
+    for name, cls in registry.of("law").classes().items():
+        assert set(cls.gain_units) <= set(cls.gain_names), name

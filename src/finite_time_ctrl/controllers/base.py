@@ -64,9 +64,10 @@ class Controller(Stage):
        (:meth:`stack`).
     9. To be offered by name (``ftc track --controller NAME``, ``ftc
        compare``, study specs), a class sets :attr:`cli_name`,
-       :attr:`default_gains` and :attr:`gain_help`; it is registered when
-       it is defined. A law of another package registers through an entry
-       point of the group ``finite_time_ctrl.controllers``
+       :attr:`default_gains` and :attr:`gain_help` (and, for figures,
+       :attr:`gain_units`); it is registered when it is defined. A law
+       of another package registers through an entry point of the group
+       ``finite_time_ctrl.controllers``
        (:mod:`finite_time_ctrl.registry`).
     10. A law that runs with an estimator of its own (an observer whose
         exponents it is tuned with) returns it from
@@ -101,6 +102,10 @@ class Controller(Stage):
     default_gains: ClassVar[dict[str, Any]] = {}
     #: One line of help on those defaults, shown by ``ftc track --help``.
     gain_help: ClassVar[str] = ""
+    #: The unit of each gain whose unit does not depend on the robot, for
+    #: figures' axes (radians count as dimensionless); a gain left out is
+    #: drawn without a unit.
+    gain_units: ClassVar[dict[str, str]] = {}
     #: Whether the law is meant for a robot with joints that have no
     #: actuator (rule 11); False: such a robot is refused.
     handles_unactuated: ClassVar[bool] = False

@@ -53,6 +53,8 @@ class CFPDPlus(Controller):
         "        PD, so the gains are scaled per joint by the diagonal of "
         "M(q0)"
     )
+    # A torque-level law: Kp sig(e)^a1 is a torque, e in rad.
+    gain_units = {"Kp": "N m", "a1": "-", "a2": "-"}
 
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""

@@ -52,6 +52,7 @@ class CTSM(InverseDynamicsController):
         "r": 0.2,
     }
     gain_help = "beta=0.5 gamma=1.5 k1=25 k2=20 r=0.2"
+    gain_units = {"beta": "s^gamma", "gamma": "-", "r": "-"}
 
     def __init__(self, robot, *, beta, gamma, k1, k2, r):
         """Validate the gains (see the class docstring)."""

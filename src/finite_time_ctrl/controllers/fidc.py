@@ -52,6 +52,8 @@ class FIDC(InverseDynamicsController):
     engine_name = "fidc"
     default_gains = {"Kp": 50.0, "Kd": 25.0, "a1": 0.5}
     gain_help = "Kp=50 Kd=25 a1=0.5 (a2 = 2 a1/(1+a1)), acceleration units"
+    # Kp sig(e)^a1 and Kd sig(de)^a2 are accelerations, e in rad.
+    gain_units = {"Kp": "1/s²", "Kd": "s^(a2-2)", "a1": "-", "a2": "-"}
 
     def __init__(self, robot, *, Kp, Kd, a1, a2=None):
         """Validate the gains (see the class docstring)."""

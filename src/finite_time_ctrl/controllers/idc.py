@@ -38,6 +38,7 @@ class IDC(InverseDynamicsController):
     engine_name = "idc"
     default_gains = {"Kp": 50.0, "Kd": 25.0}
     gain_help = "Kp=50 Kd=25, acceleration units"
+    gain_units = {"Kp": "1/s²", "Kd": "1/s"}
 
     def __init__(self, robot, *, Kp, Kd):
         """Validate the gains (see the class docstring)."""

@@ -48,6 +48,7 @@ class PID(IDC):
     engine_name = "pid"
     default_gains = {"Kp": 50.0, "Ki": 100.0, "Kd": 25.0}
     gain_help = "Kp=50 Ki=100 Kd=25 (Ki < Kp Kd), acceleration units"
+    gain_units = {"Kp": "1/s²", "Ki": "1/s³", "Kd": "1/s"}
 
     def __init__(self, robot, *, Kp, Ki, Kd):
         """Validate the gains (see the class docstring)."""

@@ -67,7 +67,7 @@ def factor_figure(ok, study, f, metric):
             )
         else:
             ax.scatter(rows[f.name], rows[metric], s=10, label=name)
-    ax.set_xlabel(factor_label(f.name))
+    ax.set_xlabel(factor_label(f.name, study.controllers))
     ax.set_ylabel(metric_label(metric))
     fig.suptitle(study.name, fontsize=10)
     spread = "mean and range of the seeds" if f.is_grid else "every member"
@@ -98,8 +98,8 @@ def heat_map(ok, factors, metric, study):
         image = ax.imshow(table.to_numpy(), origin="lower", aspect="auto")
         ax.set_xticks(range(table.shape[1]), [f"{v:g}" for v in table.columns])
         ax.set_yticks(range(table.shape[0]), [f"{v:g}" for v in table.index])
-        ax.set_xlabel(factor_label(fx.name))
-        ax.set_ylabel(factor_label(fy.name))
+        ax.set_xlabel(factor_label(fx.name, study.controllers))
+        ax.set_ylabel(factor_label(fy.name, study.controllers))
         ax.set_title(f"{name}: mean over seeds and other factors", fontsize=9)
         fig.colorbar(image, ax=ax, label=metric_label(metric))
     fig.suptitle(f"{study.name}: worst joint", fontsize=10)

@@ -47,7 +47,7 @@ def test_a_factor_figure_keeps_its_titles_and_has_units(study, members, k):
     fig = factor_figure(members, study, f, "rms_e")
     try:
         ax = fig.axes[0]
-        assert ax.get_xlabel() == factor_label(f.name)
+        assert ax.get_xlabel() == factor_label(f.name, study.controllers)
         assert ax.get_xlabel().endswith("]")
         assert (
             ax.get_ylabel()
@@ -63,7 +63,7 @@ def test_the_map_keeps_its_titles_and_has_units(study, members):
     fig = heat_map(members, study.factors[:2], "rms_e", study)
     try:
         ax, bar = fig.axes
-        assert ax.get_xlabel() == "exponent a1 [-]"
+        assert ax.get_xlabel() == "gain a1 [-]"
         assert ax.get_ylabel() == "gain Kp [1/s²]"
         assert bar.get_ylabel() == "RMS position error [rad]"
         assert not clipped(fig)
