@@ -105,3 +105,17 @@ def test_the_overview_names_its_metric_with_a_unit():
         assert not any(w == "rms_e" or w.startswith("rms_e ") for w in words)
     finally:
         plt.close(fig)
+
+
+def test_a_prismatic_joint_puts_its_units_on_the_panels():
+    from finite_time_ctrl.units import LINEAR, ROTARY
+
+    fig = scenario_figure(
+        "nominal", _members(), CONTROLLERS, units=(ROTARY, LINEAR)
+    )
+    try:
+        titles = [ax.get_title() for ax in fig.axes]
+        assert "RMS position error [rad or m]" in titles
+        assert "peak |torque| [N m or N]" in titles
+    finally:
+        plt.close(fig)

@@ -142,6 +142,7 @@ def run(args) -> int:
     from ..comparison._outputs import stage_outputs
     from ..outputs import OutputDir
     from ..study.executors import from_options
+    from ..units import joint_units
 
     if args.list_scenarios:
         _list_scenarios(args, scenarios_for)
@@ -215,6 +216,7 @@ def run(args) -> int:
             figures=not args.no_figures,
             fmt=args.format,
             dpi=args.dpi,
+            units=joint_units(robot),
         )
     rows = table.groupby(["scenario", "controller", "seed"])["success"].all()
     print(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figure_labels import metric_label
+from ..units import ROTARY
 from ._outputs import SHOWN
 
 #: Metrics of the overview maps (controllers against scenarios).
@@ -49,14 +50,16 @@ def bar_marks(rows, metric, controllers) -> list[str | None]:
     return marks
 
 
-def scenario_figure(scenario, rows, controllers):
+def scenario_figure(scenario, rows, controllers, units=(ROTARY,)):
     """Return the figure of one scenario: a panel per metric of SHOWN.
 
     Each panel has a bar per controller, the mean over the seeds that
     have a value of the worst joint, with those seeds' min to max as an
     error bar (a log scale where the means span over a decade); a
     controller without a bar gets one of the :data:`MARKS`, explained in
-    the caption.
+    the caption. Panels are titled by
+    :func:`~finite_time_ctrl.figure_labels.metric_label` in the joints'
+    ``units``.
     """
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
@@ -100,7 +103,7 @@ def scenario_figure(scenario, rows, controllers):
         # Every controller's slot, bar or mark: autoscaling sees bars only.
         ax.set_xlim(-0.6, len(controllers) - 0.4)
         ax.set_xticks(x, controllers, rotation=45, fontsize=8)
-        ax.set_title(metric_label(metric), fontsize=9)
+        ax.set_title(metric_label(metric, units), fontsize=9)
     fig.suptitle(
         f"{scenario}: worst joint, mean (bars) and range (whiskers) of "
         "the seeds"
@@ -113,7 +116,7 @@ def scenario_figure(scenario, rows, controllers):
     return fig
 
 
-def overview_figure(members, metric, controllers, scenarios):
+def overview_figure(members, metric, controllers, scenarios, units=(ROTARY,)):
     """Return the map of ``metric``: log10 of the mean, per cell."""
     import matplotlib.pyplot as plt
 
@@ -153,14 +156,14 @@ def overview_figure(members, metric, controllers, scenarios):
                     fontsize=6,
                     color="k" if bright else "w",
                 )
-    label = metric_label(metric)
+    label = metric_label(metric, units)
     fig.colorbar(image, ax=ax, label=f"log10 of {label}")
     ax.set_title(f"{label}, worst joint, mean over seeds", fontsize=9)
     fig.subplots_adjust(left=0.12, right=0.95, bottom=0.3, top=0.9)
     return fig
 
 
-def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
+def draw_figures(members, out, fmt="png", dpi=110.0, units=None) -> None:
     """Draw one figure per scenario and one overview map per metric.
 
     Per scenario (``<scenario>.<fmt>``): :func:`scenario_figure`.
@@ -173,20 +176,23 @@ def draw_figures(members, out, fmt="png", dpi=110.0) -> None:
         out: The :class:`~finite_time_ctrl.outputs.OutputDir` to stage in.
         fmt: Figure format.
         dpi: Resolution of PNG figures.
+        units: The joints' :func:`~finite_time_ctrl.units.joint_units`;
+            rotary joints' if ``None``.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    units = (ROTARY,) if units is None else units
     controllers = list(dict.fromkeys(members["controller"]))
     for scenario, rows in members.groupby("scenario", sort=False):
-        fig = scenario_figure(scenario, rows, controllers)
+        fig = scenario_figure(scenario, rows, controllers, units)
         _save(fig, out, scenario, fmt, dpi)
         plt.close(fig)
     scenarios = list(dict.fromkeys(members["scenario"]))
     for metric in OVERVIEW:
-        fig = overview_figure(members, metric, controllers, scenarios)
+        fig = overview_figure(members, metric, controllers, scenarios, units)
         _save(fig, out, f"overview_{metric}", fmt, dpi)
         plt.close(fig)
 

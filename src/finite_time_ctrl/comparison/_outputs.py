@@ -63,6 +63,7 @@ def write_outputs(
     figures: bool = True,
     fmt: str = "png",
     dpi: float = 110.0,
+    units=None,
 ) -> list:
     """Write ``table.csv``, ``table.parquet``, ``summary.csv`` and figures.
 
@@ -76,6 +77,8 @@ def write_outputs(
         figures: Whether to draw the figures (matplotlib).
         fmt: Figure format, ``png``, ``pdf`` or ``svg``.
         dpi: Resolution of PNG figures.
+        units: The robot's :func:`~finite_time_ctrl.units.joint_units`,
+            for the figures' axes; rotary joints' units if ``None``.
 
     Returns:
         The names of the files written.
@@ -84,11 +87,13 @@ def write_outputs(
         OutputError: If another run holds the directory's lock.
     """
     with OutputDir(out, "ftc compare", settings) as d:
-        stage_outputs(table, d, figures=figures, fmt=fmt, dpi=dpi)
+        stage_outputs(table, d, figures=figures, fmt=fmt, dpi=dpi, units=units)
         return d.names
 
 
-def stage_outputs(table, d, *, figures=True, fmt="png", dpi=110.0) -> None:
+def stage_outputs(
+    table, d, *, figures=True, fmt="png", dpi=110.0, units=None
+) -> None:
     """Stage the outputs in an open OutputDir ``d`` and commit it."""
     import pandas as pd
     import pinocchio as pin
@@ -100,7 +105,7 @@ def stage_outputs(table, d, *, figures=True, fmt="png", dpi=110.0) -> None:
     if figures:
         from ._figures import draw_figures
 
-        draw_figures(per_member(table), d, fmt, dpi)
+        draw_figures(per_member(table), d, fmt, dpi, units=units)
     versions = {
         "finite_time_ctrl": __version__,
         "pinocchio": pin.__version__,
