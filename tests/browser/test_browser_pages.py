@@ -47,9 +47,10 @@ def _camera_distance(page):
     return page.evaluate("() => viewer.camera.position.length()")
 
 
-def _hide(page, label):
+def _hide(page, label, *below):
+    path = ", ".join(f'"{x}"' for x in ("meshcat", label, *below))
     page.evaluate(f"""() => {{
-        viewer.scene_tree.find(["meshcat", "{label}"]).object.visible = false;
+        viewer.scene_tree.find([{path}]).object.visible = false;
         viewer.set_dirty(); }}""")
     rendered(page)
 
@@ -125,6 +126,35 @@ def test_side_by_side_page_draws_every_controller(
     cols_idc = np.nonzero((np.abs(both - left).max(axis=2) > 24).any(0))[0]
     cols_fidc = np.nonzero((np.abs(left - empty).max(axis=2) > 24).any(0))[0]
     assert cols_fidc.max() < cols_idc.min()
+
+
+def test_each_robot_side_by_side_shows_its_own_tag(
+    page, arm, rollout, tmp_path
+):
+    rollouts = {"FIDC": rollout, "IDC": rollout}
+    path = viewer.export_html(arm, rollouts, tmp_path / "all.html")
+    page.goto(path.resolve().as_uri())
+    page.wait_for_function("window.ftcReady === true", timeout=30_000)
+    wait_for_meshes(page, page.evaluate("window.ftcInfo.meshes"))
+    _seek(page, 1.0)
+    with_tags = shot(page)
+    for label in rollouts:
+        _hide(page, label, "caption")
+    without = shot(page)
+    _hide(page, "IDC")
+    _hide(page, "FIDC")
+    empty = shot(page)
+    # The tags are drawn (their picture has loaded), one over each arm:
+    # a tag's pixels lie above its robot's, on its side of the page.
+    tags = np.abs(with_tags - without).max(axis=2) > 24
+    arms = np.abs(without - empty).max(axis=2) > 24
+    assert tags.any()
+    w = tags.shape[1]
+    for side in (slice(0, w // 2), slice(w // 2, w)):
+        tag_rows = np.nonzero(tags[:, side].any(axis=1))[0]
+        arm_rows = np.nonzero(arms[:, side].any(axis=1))[0]
+        assert tag_rows.size and arm_rows.size
+        assert tag_rows.max() < arm_rows.min()
 
 
 def test_meshes_of_a_urdf_are_drawn(page, tmp_path):
