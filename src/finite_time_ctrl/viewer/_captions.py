@@ -10,6 +10,7 @@ view turned. meshcat draws no text, so the label is a picture of it
 from __future__ import annotations
 
 import io
+import warnings
 from dataclasses import dataclass
 
 import meshcat.geometry as mg
@@ -88,7 +89,9 @@ def place(text, cloud, right, up, max_width) -> Caption:
 def label_png(text: str) -> tuple[bytes, float]:
     """Return a PNG of ``text`` (white on a dark tag) and its aspect.
 
-    The text is drawn as it is (no mathtext: ``$`` stays a dollar).
+    The text is drawn as it is (no mathtext: ``$`` stays a dollar); a
+    character the font lacks is drawn as its box, without the warning
+    matplotlib gives for it (a label is not worth one).
 
     Returns:
         ``(png, width / height)``.
@@ -111,12 +114,14 @@ def label_png(text: str) -> tuple[bytes, float]:
         parse_math=False,
         bbox={"boxstyle": "round,pad=0.3", "fc": "#191970", "ec": "white"},
     )
-    canvas.draw()
-    box = label.get_bbox_patch().get_window_extent(canvas.get_renderer())
-    width = max(box.width + 16.0, float(_PIXELS))
-    fig.set_size_inches(width / dpi, _PIXELS / dpi)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, transparent=True)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Glyph .* missing from font")
+        canvas.draw()
+        box = label.get_bbox_patch().get_window_extent(canvas.get_renderer())
+        width = max(box.width + 16.0, float(_PIXELS))
+        fig.set_size_inches(width / dpi, _PIXELS / dpi)
+        fig.savefig(buffer, format="png", dpi=dpi, transparent=True)
     return buffer.getvalue(), width / _PIXELS
 
 

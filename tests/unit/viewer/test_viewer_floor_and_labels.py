@@ -194,3 +194,10 @@ def test_a_single_robot_page_has_no_tag(arm, fidc_rollout, tmp_path):
         viewer.export_html(arm, fidc_rollout, tmp_path / "p.html")
     )
     assert not _captions_of(cmds)
+
+
+@pytest.mark.parametrize("text", ["$x$ & <b>", "机器人", "a" * 60])
+def test_any_label_becomes_a_picture_without_a_warning(text):
+    # pytest turns warnings into errors: a missing glyph would raise.
+    png, aspect = _captions.label_png(text)
+    assert png.startswith(b"\x89PNG") and aspect >= 1.0
