@@ -252,28 +252,6 @@ def build(
     # the target is there.
     offsets = [off - target for off in offsets]
     view = position - target
-    # The floor at the robot's lowest point over the motion (its base, if
-    # nothing reaches below it), so the grid never cuts through the arm,
-    # and only somewhat wider than the robots: meshcat's 20 m grid shows
-    # a 1 m arm nothing but its far edge, a line across the robot.
-    shown = [
-        qs[idx]
-        for r, idx in zip(named.values(), frames)
-        for qs in (r.q, r.q_d)
-    ]
-    floor = _scene.lowest_point(robot, np.vstack(shown))
-    spread = np.vstack([cloud + off for off in offsets])
-    cell = grid_cell(float(np.ptp(spread[:, :2], axis=0).max()))
-    # A position, not a transform: that would drop the grid's own turn
-    # into the x-y plane.
-    grid = -target + [0.0, 0.0, floor]
-    vis["/Grid"].set_property("position", [float(x) for x in grid])
-    vis["/Grid"].set_property("scale", [cell / _MESHCAT_CELL] * 3)
-    vis["/Axes"].set_property("visible", False)
-    if abs(view[2]) < 0.3 * np.linalg.norm(view):
-        # Seen from the side, the floor grid is only a line across.
-        vis["/Grid"].set_property("visible", False)
-        cell = None
     actors = []
     for (label, r), idx, off in zip(named.items(), frames, offsets):
         actor = _scene.add_actor(
@@ -288,6 +266,29 @@ def build(
             every = max(1, len(r.q) // _TRACE_POINTS)
             _scene.add_traces(actor, r.q[::every], r.q_d[::every])
         actors.append(actor)
+    # The floor at the robot's lowest point over the motion (its base, if
+    # nothing reaches below it), so the grid never cuts through the arm,
+    # and only somewhat wider than the robots: meshcat's 20 m grid shows
+    # a 1 m arm nothing but its far edge, a line across the robot.
+    shown = [
+        qs[idx]
+        for r, idx in zip(named.values(), frames)
+        for qs in (r.q, r.q_d)
+    ]
+    gm = actors[0].viz.visual_model  # loaded once, for the actors
+    floor = _scene.lowest_point(robot, np.vstack(shown), gm)
+    spread = np.vstack([cloud + off for off in offsets])
+    cell = grid_cell(float(np.ptp(spread[:, :2], axis=0).max()))
+    # A position, not a transform: that would drop the grid's own turn
+    # into the x-y plane.
+    grid = -target + [0.0, 0.0, floor]
+    vis["/Grid"].set_property("position", [float(x) for x in grid])
+    vis["/Grid"].set_property("scale", [cell / _MESHCAT_CELL] * 3)
+    vis["/Axes"].set_property("visible", False)
+    if abs(view[2]) < 0.3 * np.linalg.norm(view):
+        # Seen from the side, the floor grid is only a line across.
+        vis["/Grid"].set_property("visible", False)
+        cell = None
     _scene.set_camera(vis, view)
     return Layout(
         actors,
