@@ -11,9 +11,12 @@ Each group of figures is made by the command a user runs (``ftc paper``,
 ``ftc study examples/panda_fidc_study.toml``) in a temporary directory;
 its figures are copied into docs/figures atomically, and
 docs/figures/manifest.json records, per figure, the command, a
-fingerprint of the numbers it plots, the PNG's SHA-256 and the library's
-version. tests/unit/test_docs_figures.py recomputes the fingerprints of
-the cheap figures, so a change of the library's numbers that leaves the
+fingerprint of the numbers it plots, the PNG's SHA-256, the versions of
+the library and matplotlib, and ``seconds``, how long its group took.
+The fingerprint holds numbers, not pixels: a change of how a figure is
+drawn (a label) shows in its SHA-256 only once the script is rerun.
+tests/unit/test_docs_figures.py recomputes the fingerprints of the cheap
+figures, so a change of the library's numbers that leaves the
 figures behind fails the tests: then run this script and commit the
 figures with the change.
 
