@@ -77,7 +77,7 @@ class Controller(Stage):
         (:mod:`finite_time_ctrl.engine`); the class itself must declare it,
         so a subclass that may change the law runs on NumPy. The engine
         reads the gains by the names its own table lists.
-    11. A model-based law computes a torque on every joint, so the base
+    12. A model-based law computes a torque on every joint, so the base
         refuses a robot with joints that have no actuator
         (:attr:`Robot.unactuated`, from a URDF's ``<transmission>``
         elements): the plant would not apply that torque. A law written
@@ -107,7 +107,7 @@ class Controller(Stage):
     #: drawn without a unit.
     gain_units: ClassVar[dict[str, str]] = {}
     #: Whether the law is meant for a robot with joints that have no
-    #: actuator (rule 11); False: such a robot is refused.
+    #: actuator (rule 12); False: such a robot is refused.
     handles_unactuated: ClassVar[bool] = False
     #: The name of the law's C++ twin in the engine, or None.
     engine_name: ClassVar[str | None] = None
@@ -132,7 +132,7 @@ class Controller(Stage):
         Raises:
             TypeError: If ``robot`` is not a :class:`Robot`.
             ModelError: If it has joints without an actuator and the law
-                does not declare :attr:`handles_unactuated` (rule 11).
+                does not declare :attr:`handles_unactuated` (rule 12).
         """
         super().__init__(robot)
         if robot.unactuated and not self.handles_unactuated:
