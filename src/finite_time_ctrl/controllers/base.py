@@ -111,6 +111,10 @@ class Controller(Stage):
     handles_unactuated: ClassVar[bool] = False
     #: The name of the law's C++ twin in the engine, or None.
     engine_name: ClassVar[str | None] = None
+    #: What the law drives to the reference: ``"joints"`` (the joint
+    #: reference itself) or ``"frame"`` (a frame's pose along it, a
+    #: task-space law); joint-space comparisons take the first kind.
+    tracks: ClassVar[str] = "joints"
 
     def __init_subclass__(cls, **kwargs):
         """Label the class; refuse the signatures of releases before 0.2."""
