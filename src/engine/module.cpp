@@ -23,6 +23,7 @@
 
 #include "compiled.hpp"
 #include "laws.hpp"
+#include "loop.hpp"
 #include "rollout.hpp"
 #include "stages.hpp"
 
@@ -211,6 +212,24 @@ std::vector<ftc::StageSpec> parse_stages(
   return out;
 }
 
+// One member from its description (a dict: law, sensors, actuators,
+// disturbances, saturation).
+ftc::MemberSpec parse_member(nb::handle item, Owners &owners) {
+  const auto d = nb::cast<nb::dict>(item);
+  ftc::MemberSpec m;
+  m.law = parse_law(d["law"], owners);
+  m.sensors = parse_stages(ftc::sensors(), "sensor", d, "sensors", owners);
+  m.actuators =
+      parse_stages(ftc::actuators(), "actuator", d, "actuators", owners);
+  m.disturbances = parse_stages(ftc::disturbances(), "disturbance", d,
+                                "disturbances", owners);
+  if (d.contains("saturation") && !d["saturation"].is_none()) {
+    const auto lim = nb::cast<Numbers>(d["saturation"]);
+    m.limit.assign(lim.data(), lim.data() + lim.shape(0));
+  }
+  return m;
+}
+
 // One controller's law at one state: Controller.torque on the engine.
 struct PyLaw {
   Owners owners;  // the PyDynamics
@@ -310,21 +329,7 @@ struct PyBatch {
     const ftc::PlantSpec plant_spec = parse_plant(plant, owners);
     std::vector<ftc::MemberSpec> specs;
     specs.reserve(members.size());
-    for (nb::handle item : members) {
-      const auto d = nb::cast<nb::dict>(item);
-      ftc::MemberSpec m;
-      m.law = parse_law(d["law"], owners);
-      m.sensors = parse_stages(ftc::sensors(), "sensor", d, "sensors", owners);
-      m.actuators =
-          parse_stages(ftc::actuators(), "actuator", d, "actuators", owners);
-      m.disturbances = parse_stages(ftc::disturbances(), "disturbance", d,
-                                    "disturbances", owners);
-      if (d.contains("saturation") && !d["saturation"].is_none()) {
-        const auto lim = nb::cast<Numbers>(d["saturation"]);
-        m.limit.assign(lim.data(), lim.data() + lim.shape(0));
-      }
-      specs.push_back(std::move(m));
-    }
+    for (nb::handle item : members) specs.push_back(parse_member(item, owners));
     batch = std::make_unique<ftc::Batch>(law_dyn, plant_spec, dt, specs);
     nq = law_dyn.nq();
     nv = law_dyn.nv();
@@ -384,6 +389,108 @@ struct PyBatch {
     c.fail_v = fail_v.data();
     nb::gil_scoped_release release;
     batch->run(c, n_threads);
+  }
+};
+
+// One member stepped an instant at a time (finite_time_ctrl.ControlLoop
+// on the engine): the arrays are read and written through the buffer
+// protocol, as PyLaw's, and the call returns a small int, so a step makes
+// no Python object at all.
+struct PyLoop {
+  Owners owners;
+  std::unique_ptr<ftc::Loop> loop;
+  std::vector<nb::object> draws;  // the bound draws, kept alive
+  ftc::Vec q, v;
+
+  PyLoop(nb::handle law_dynamics, nb::handle member, double dt) {
+    owners.push_back(nb::borrow(law_dynamics));
+    const ftc::Dynamics &dyn = nb::cast<PyDynamics &>(law_dynamics).dyn;
+    loop = std::make_unique<ftc::Loop>(dyn, parse_member(member, owners), dt);
+    q.setZero(dyn.nq());
+    v.setZero(dyn.nv());
+  }
+
+  // Step the instant of t with the reference of the table: 0 done (tau
+  // written into `out`, the clipped entries into `sat` unless it is
+  // None); otherwise nothing is changed and the code says why, for the
+  // checked Python path to name the culprit: 1 q, 2 v (not finite, or not
+  // a float64 vector of the robot's size), 3 out, 4 sat, and ftc::Refused's
+  // 5 to 8 (t, the reference table, the draws).
+  int step(double t, nb::handle q_, nb::handle v_, nb::handle out,
+           nb::handle sat) {
+    if (!read_vector(q_, q)) return 1;
+    const bool has_v = !v_.is_none();
+    if (has_v && !read_vector(v_, v)) return 2;
+    Py_buffer tau_view, sat_view;
+    if (!writable(out, tau_view, 'd', v.size() * sizeof(double))) return 3;
+    const Released tau_release{&tau_view};
+    const bool with_sat = !sat.is_none();
+    if (with_sat && !writable(sat, sat_view, '?', v.size())) return 4;
+    const Released sat_release{with_sat ? &sat_view : nullptr};
+    return static_cast<int>(loop->step(
+        t, q.data(), has_v ? v.data() : nullptr,
+        static_cast<double *>(tau_view.buf),
+        with_sat ? static_cast<uint8_t *>(sat_view.buf) : nullptr));
+  }
+
+  // A one-dimensional C-contiguous float64 buffer of x's size into x.
+  static bool read_vector(nb::handle obj, ftc::Vec &x) {
+    Py_buffer view;
+    if (PyObject_GetBuffer(obj.ptr(), &view,
+                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) != 0) {
+      PyErr_Clear();
+      return false;
+    }
+    const Released release{&view};
+    const bool ok = view.ndim == 1 && view.format &&
+                    view.format[0] == 'd' && view.format[1] == 0 &&
+                    view.len == static_cast<Py_ssize_t>(x.size() *
+                                                        sizeof(double));
+    if (ok)
+      std::copy_n(static_cast<const double *>(view.buf), x.size(), x.data());
+    return ok;
+  }
+
+  // Releases a buffer view when it goes out of scope.
+  struct Released {
+    Py_buffer *view;
+    ~Released() {
+      if (view) PyBuffer_Release(view);
+    }
+  };
+
+  static bool writable(nb::handle obj, Py_buffer &view, char format,
+                       size_t bytes) {
+    if (PyObject_GetBuffer(obj.ptr(), &view,
+                           PyBUF_C_CONTIGUOUS | PyBUF_FORMAT |
+                               PyBUF_WRITABLE) != 0) {
+      PyErr_Clear();
+      return false;
+    }
+    const bool ok = view.ndim == 1 && view.format &&
+                    view.format[0] == format && view.format[1] == 0 &&
+                    view.len == static_cast<Py_ssize_t>(bytes);
+    if (!ok) PyBuffer_Release(&view);
+    return ok;
+  }
+
+  void set_reference(CArray2 q_d, CArray2 v_d, CArray2 a_d, int64_t k0) {
+    const auto rows = q_d.shape(0);
+    if (q_d.shape(1) != static_cast<size_t>(loop->nq()) ||
+        v_d.shape(0) != rows || a_d.shape(0) != rows ||
+        v_d.shape(1) != static_cast<size_t>(loop->nv()) ||
+        a_d.shape(1) != static_cast<size_t>(loop->nv()))
+      throw std::invalid_argument("set_reference: inconsistent shapes");
+    loop->set_reference(q_d.data(), v_d.data(), a_d.data(),
+                        static_cast<int64_t>(rows), k0);
+  }
+
+  void bind(int feed, nb::object z) {
+    const auto a = nb::cast<CArray2>(z);
+    if (feed >= static_cast<int>(draws.size())) draws.resize(feed + 1);
+    draws[feed] = z;
+    loop->bind(feed, a.data(), static_cast<int64_t>(a.shape(1)),
+               static_cast<int64_t>(a.shape(0)));
   }
 };
 
@@ -467,6 +574,20 @@ NB_MODULE(_core, m) {
       .def(nb::init<nb::handle, const nb::dict &, double, const nb::list &>(),
            "law_dynamics"_a, "plant"_a, "dt"_a, "members"_a)
       .def("run_chunk", &PyBatch::run_chunk);
+  nb::class_<PyLoop>(m, "Loop")
+      .def(nb::init<nb::handle, nb::handle, double>(), "law_dynamics"_a,
+           "member"_a, "dt"_a)
+      .def("step", &PyLoop::step, "t"_a, "q"_a, "v"_a.none(), "out"_a,
+           "sat"_a.none())
+      .def("instant", [](PyLoop &l, double t) { return l.loop->instant(t); })
+      .def("set_reference", &PyLoop::set_reference, "q_d"_a, "v_d"_a,
+           "a_d"_a, "k0"_a)
+      .def("bind", &PyLoop::bind, "feed"_a, "draws"_a)
+      .def("reset", [](PyLoop &l) { l.loop->reset(); })
+      .def_prop_ro("started", [](PyLoop &l) { return l.loop->started(); })
+      .def_prop_ro("last", [](PyLoop &l) { return l.loop->last(); })
+      .def_prop_ro("missed", [](PyLoop &l) { return l.loop->missed(); })
+      .def_prop_ro("draws", [](PyLoop &l) { return l.loop->draws(); });
   m.def(
       "law_table",
       [] {

@@ -25,21 +25,6 @@ void put(const Block &b, int64_t row, int64_t i, const Vec &x) {
   std::copy(x.data(), x.data() + x.size(), b.at(row, i));
 }
 
-template <class Twin>
-std::unique_ptr<Twin> make_stage(const std::vector<StageEntry<Twin>> &table,
-                                 const char *kind, const StageSpec &spec,
-                                 const Dynamics &dyn, double dt) {
-  const auto &entry = entry_named(table, kind, spec.name);
-  check_parameters(spec.params, entry.params, dyn.nv());
-  if ((entry.draws_per_joint > 0) != (spec.feed >= 0))
-    throw std::invalid_argument(std::string("the engine's ") + kind + " '" +
-                                spec.name + "' " +
-                                (spec.feed >= 0 ? "draws nothing"
-                                                : "reads draws") +
-                                ", but was described otherwise");
-  return entry.make(spec.params, dyn, dt);
-}
-
 // What a thread reuses from member to member: the Data of both models and
 // the scratch vectors (a pinocchio::Data costs about 17 us to build on a
 // 7-DOF arm, a tenth of a member's 1 s rollout at 1 ms).
@@ -100,27 +85,9 @@ void run_member(const Chunk &c, int64_t i, Member &m, const Dynamics &law_dyn,
     s.q_d = Eigen::Map<const Vec>(c.ref_q.at(row_c, i), nq);
     s.v_d = Eigen::Map<const Vec>(c.ref_v.at(row_c, i), nv);
     s.a_d = Eigen::Map<const Vec>(c.ref_a.at(row_c, i), nv);
-    // Sensors (the estimator is the identity): the law's state.
-    const Vec *xq = &s.q, *xv = &s.v;
-    if (!m.sensors.empty()) {
-      s.y.q = s.q;
-      s.y.v = s.v;
-      s.y.has_v = true;
-      for (auto &sensor : m.sensors) sensor->measure(law_dyn, clock, s.y);
-      xq = &s.y.q;
-      xv = &s.y.v;
-    }
-    const LawInput in{*xq, *xv, s.q_d, s.v_d, s.a_d, clock.t, dt};
-    m.law->torque(s.law_data, in, s.tau);
-    if (k < c.n_steps) m.law->update(in);
-    for (auto &actuator : m.actuators) actuator->apply(clock, s.tau);
-    if (m.saturates) {
-      for (int j = 0; j < nv; ++j) {
-        const double lim = m.limit[j], x = s.tau[j];
-        s.sat[j] = std::abs(x) > lim;
-        s.tau[j] = saturate(x, -lim, lim);
-      }
-    }
+    control(m, law_dyn, s.law_data, clock,
+            {s.q, s.v, true, s.q_d, s.v_d, s.a_d}, k < c.n_steps, s.y, s.tau,
+            s.sat);
     const int64_t row = row_of(c, k);
     if (row >= 0) store(c, row, i, s);
     if (k == c.n_steps) break;
@@ -174,29 +141,8 @@ Batch::Batch(const Dynamics &law_dyn, const PlantSpec &plant, double dt,
     throw std::invalid_argument(
         "the plant and the laws' robot differ in size, or substeps < 1");
   members_.reserve(specs.size());
-  for (const auto &spec : specs) {
-    Member m;
-    m.law = make_law(spec.law, law_dyn, dt);
-    for (const auto &s : spec.sensors) {
-      m.sensors.push_back(make_stage(sensors(), "sensor", s, law_dyn, dt));
-      m.sensor_feed.push_back(s.feed);
-      m.sensor_row.push_back(s.row);
-    }
-    for (const auto &s : spec.actuators)
-      m.actuators.push_back(
-          make_stage(actuators(), "actuator", s, law_dyn, dt));
-    for (const auto &s : spec.disturbances)
-      m.disturbances.push_back(
-          make_stage(disturbances(), "disturbance", s, law_dyn, dt));
-    m.saturates = !spec.limit.empty();
-    if (m.saturates) {
-      if (spec.limit.size() != static_cast<size_t>(nv))
-        throw std::invalid_argument(
-            "a saturation's limit must have shape (nv,)");
-      m.limit = Eigen::Map<const Vec>(spec.limit.data(), nv);
-    }
-    members_.push_back(std::move(m));
-  }
+  for (const auto &spec : specs)
+    members_.push_back(make_member(spec, law_dyn, dt));
 }
 
 void Batch::run_members(const Chunk &c, int64_t i0, int64_t i1) {

@@ -15,27 +15,9 @@
 #include <memory>
 #include <vector>
 
-#include "laws.hpp"
-#include "stages.hpp"
+#include "member.hpp"
 
 namespace ftc {
-
-// One stage of a member as Python described it: its twin by name, its
-// parameters by name, and where its draws are (the index of the chunk's
-// draws array of its group, and the member's row in it), or feed -1.
-struct StageSpec {
-  std::string name;
-  Parameters params;
-  int feed = -1;
-  int64_t row = 0;
-};
-
-// One member as Python described it.
-struct MemberSpec {
-  LawSpec law;
-  std::vector<StageSpec> sensors, actuators, disturbances;
-  std::vector<double> limit;  // the final saturation's, or empty: none
-};
 
 // A strided view of a (rows, members, size) float64 array.
 struct Block {
@@ -75,18 +57,6 @@ struct Chunk {
   int64_t *n_done, *last_step;
   int8_t *fail_code;
   double *fail_q, *fail_v;
-};
-
-// A member's twins and their state, kept from chunk to chunk.
-struct Member {
-  std::unique_ptr<LawTwin> law;
-  std::vector<std::unique_ptr<SensorTwin>> sensors;
-  std::vector<int> sensor_feed;
-  std::vector<int64_t> sensor_row;
-  std::vector<std::unique_ptr<ActuatorTwin>> actuators;
-  std::vector<std::unique_ptr<DisturbanceTwin>> disturbances;
-  Vec limit;
-  bool saturates = false;
 };
 
 // A rollout's members on one plant, at one period, laws on one robot.

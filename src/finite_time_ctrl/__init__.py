@@ -27,6 +27,7 @@ _EXPORTS = {
     "CFPDPlus": ".controllers",
     "CTSM": ".controllers",
     "Controller": ".controllers",
+    "ControlLoop": ".control_loop",
     "FIDC": ".controllers",
     "IDC": ".controllers",
     "ImplicitCTSM": ".controllers",
@@ -74,6 +75,7 @@ _EXPORTS = {
 __all__ = [
     "CFPDPlus",
     "CTSM",
+    "ControlLoop",
     "Controller",
     "FIDC",
     "FiniteTimeCtrlError",
@@ -176,6 +178,7 @@ if TYPE_CHECKING:  # what static tools see: the eager imports
     )
     from ._sig import sig
     from .comparison import compare
+    from .control_loop import ControlLoop
     from .controllers import (
         CTSM,
         FIDC,

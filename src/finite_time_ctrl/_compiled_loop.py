@@ -103,6 +103,17 @@ def why_not(plant, pipelines, disturbances, dt) -> str | None:
     reason = _plant_reason(plant, "the plant")
     if reason is not None:
         return reason
+    return why_not_stages(pipelines, disturbances)
+
+
+def why_not_stages(pipelines, disturbances=()) -> str | None:
+    """Return why the engine has no twin of these members' stages, or None.
+
+    The plant aside: what :func:`why_not` checks of the pipelines (every
+    stage, the estimator the identity, the law) and the disturbances.
+    """
+    if core() is None:
+        return f"the engine is not available: {why_unavailable()}"
     robot = pipelines[0].law.robot
     for p in {id(p): p for p in pipelines}.values():
         if p.law.robot is not robot:
@@ -259,6 +270,96 @@ def plant_description(plant, dt, kernels=None) -> dict:
     }
 
 
+class Describer:
+    """Describes members' stages to the engine, each law object once.
+
+    Args:
+        nv: The law's robot's velocity size.
+        dt: The control period [s] (what a nested plant is described at).
+    """
+
+    def __init__(self, nv: int, dt: float):
+        """Start with no law described and no draws (see the class)."""
+        self.nv, self.dt = nv, dt
+        self._laws, self._stages = core().law_table(), core().stage_table()
+        self._described: dict[int, dict] = {}  # one description per law
+        #: One entry per stage and group that draws: [stage, its state].
+        self.feeds: list = []
+
+    def law(self, c) -> dict:
+        """Return a law's description (a wrapped law's or plant's nested)."""
+        if id(c) not in self._described:
+            name = type(c).__dict__["engine_name"]
+            self._described[id(c)] = {
+                "name": name,
+                "parameters": parameters(
+                    c, self._laws[name]["parameters"], self.nv, self._nested
+                ),
+            }
+        return self._described[id(c)]
+
+    def _nested(self, kind, value):
+        if kind == "plant":
+            return plant_description(value, self.dt)
+        return self.law(value)
+
+    def stage(self, s, kind: str) -> dict:
+        """Return a (non-chain) stage's description."""
+        name = type(s).__dict__["engine_name"]
+        spec = self._stages[kind][name]
+        return {
+            "name": name,
+            "parameters": parameters(s, spec["parameters"], self.nv),
+        }
+
+    def sensors(self, sensor, n: int) -> list:
+        """Return ``[(description, feed or None), ...]`` of a sensor stage.
+
+        A stage that draws gets a feed (an entry of :attr:`feeds`) for
+        the ``n`` members that share its state.
+        """
+        out = []
+        for s in parts(sensor, "sensor"):
+            if s.is_identity:
+                continue
+            described = self.stage(s, "sensor")
+            feed = None
+            if self._stages["sensor"][described["name"]]["draws_per_joint"]:
+                feed = len(self.feeds)
+                self.feeds.append([s, s.init_state(n)])
+            out.append((described, feed))
+        return out
+
+    def member(self, pipeline, disturbance, sensors, row: int) -> dict:
+        """Return one member's description.
+
+        Args:
+            pipeline: Its Pipeline.
+            disturbance: Its disturbance stage, or None.
+            sensors: Its group's :meth:`sensors`.
+            row: Its row among the members of its group (in the draws).
+        """
+        p = pipeline
+        return {
+            "law": self.law(p.law),
+            "sensors": [
+                d if f is None else {**d, "draws": (f, row)}
+                for d, f in sensors
+            ],
+            "actuators": [
+                self.stage(s, "actuator")
+                for s in parts(p.actuator, "actuator")
+            ],
+            "saturation": None
+            if p.saturation is None
+            else np.ascontiguousarray(p.saturation.limit, float),
+            "disturbances": [
+                self.stage(s, "disturbance")
+                for s in parts(disturbance, "disturbance")
+            ],
+        }
+
+
 class Plan:
     """A rollout the engine can run: every member's twins, built once.
 
@@ -295,69 +396,17 @@ class Plan:
         )
         if self.dynamics == "generic":
             law_kernels = plant_kernels = None
-        nv = robot.nv
-        laws, stages = core().law_table(), core().stage_table()
-        described: dict[int, dict] = {}  # one description per law object
-
-        def nested(kind, value):
-            if kind == "plant":
-                return plant_description(value, dt)
-            return law(value)
-
-        def law(c):
-            if id(c) not in described:
-                name = type(c).__dict__["engine_name"]
-                described[id(c)] = {
-                    "name": name,
-                    "parameters": parameters(
-                        c, laws[name]["parameters"], nv, nested
-                    ),
-                }
-            return described[id(c)]
-
-        def stage(s, kind):
-            name = type(s).__dict__["engine_name"]
-            spec = stages[kind][name]
-            return {
-                "name": name,
-                "parameters": parameters(s, spec["parameters"], nv),
-            }
-
+        describe = Describer(robot.nv, dt)
         #: One entry per stage and group that draws: [stage, its state].
-        self.feeds = []
+        self.feeds = describe.feeds
         members = [None] * len(pipelines)
         for group in pipeline_groups(pipelines):
             rows = range(len(pipelines)) if group.rows is None else group.rows
-            sensors = []
-            for s in parts(group.item.sensor, "sensor"):
-                if s.is_identity:
-                    continue
-                described_s = stage(s, "sensor")
-                feed = None
-                if stages["sensor"][described_s["name"]]["draws_per_joint"]:
-                    feed = len(self.feeds)
-                    self.feeds.append([s, s.init_state(len(rows))])
-                sensors.append((described_s, feed))
+            sensors = describe.sensors(group.item.sensor, len(rows))
             for r, i in enumerate(rows):
-                p = pipelines[int(i)]
-                members[int(i)] = {
-                    "law": law(p.law),
-                    "sensors": [
-                        d if f is None else {**d, "draws": (f, r)}
-                        for d, f in sensors
-                    ],
-                    "actuators": [
-                        stage(s, "actuator")
-                        for s in parts(p.actuator, "actuator")
-                    ],
-                    "saturation": None
-                    if p.saturation is None
-                    else np.ascontiguousarray(p.saturation.limit, float),
-                    "disturbances": [
-                        stage(s, "disturbance")
-                        for s in parts(disturbances[int(i)], "disturbance")
-                    ],
-                }
+                members[int(i)] = describe.member(
+                    pipelines[int(i)], disturbances[int(i)], sensors, r
+                )
         self.plant = plant
         self.saturate = any(p.saturation is not None for p in pipelines)
         self.batch = core().Batch(

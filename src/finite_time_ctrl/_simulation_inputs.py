@@ -243,3 +243,23 @@ def threads(n_threads, n, on_engine, cores) -> int:
     if n_threads is None:
         n_threads = cores if on_engine else 1
     return min(int(n_threads), n, cores)
+
+
+def sampled(trajectory, t, nq, nv):
+    """Sample a trajectory at times ``t`` (K,), checking what it returns.
+
+    Returns:
+        ``(q_d, v_d, a_d)``, shapes (K, nq), (K, nv), (K, nv).
+
+    Raises:
+        ShapeError: If the trajectory returns other shapes.
+    """
+    out = trajectory.sample(t)
+    for name, x, size in zip(("q", "v", "a"), out, (nq, nv, nv)):
+        if np.shape(x) != (t.size, size):
+            raise ShapeError(
+                f"{trajectory!r}.sample(t) returned {name} of shape "
+                f"{np.shape(x)} for {t.size} times; expected "
+                f"({t.size}, {size})"
+            )
+    return out

@@ -21,7 +21,13 @@ from ._loop import run_loop
 from ._memory import check_memory
 from ._provenance import batch_settings, member_settings
 from ._rollouts import member_rollout
-from ._simulation_inputs import as_plant, distinct, members, threads
+from ._simulation_inputs import (
+    as_plant,
+    distinct,
+    members,
+    sampled,
+    threads,
+)
 from ._simulation_inputs import record_every as check_record_every
 from ._threads import using_threads
 from .actuators import Saturation
@@ -434,7 +440,7 @@ def _reference(batch, nq, nv):
         ·) instead (the engine reads it once for all).
         """
         t = np.arange(k0, k1) * dt
-        refs = {id(tr): _sampled(tr, t, nq, nv) for tr in unique}
+        refs = {id(tr): sampled(tr, t, nq, nv) for tr in unique}
         if compact and len(unique) == 1:
             return tuple(x[:, None] for x in refs[id(unique[0])])
         return tuple(
@@ -443,19 +449,6 @@ def _reference(batch, nq, nv):
         )
 
     return reference
-
-
-def _sampled(trajectory, t, nq, nv):
-    """Sample a trajectory, checking the shapes of what it returns."""
-    out = trajectory.sample(t)
-    for name, x, size in zip(("q", "v", "a"), out, (nq, nv, nv)):
-        if np.shape(x) != (t.size, size):
-            raise ShapeError(
-                f"{trajectory!r}.sample(t) returned {name} of shape "
-                f"{np.shape(x)} for {t.size} times; expected "
-                f"({t.size}, {size})"
-            )
-    return out
 
 
 def _check_reference_limits(robot, trajectories, n_steps, dt, action):

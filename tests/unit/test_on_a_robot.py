@@ -127,3 +127,37 @@ def test_the_pages_loop_tracks_like_simulate(law):
         # also tells FIDC from a linear law.
         e = np.abs(hardware.q[0] - traj(t_final).q)
         assert e.max() < 1e-4, e
+
+
+def test_the_pages_control_loop_block_is_simulate():
+    """The page's third block, ControlLoop in the same loop, is simulate.
+
+    It runs after the build block, with the same simulated hardware; on
+    the same plant, ``simulate(..., saturate=True)`` of the same law must
+    give the same states (bit for bit on NumPy, and on the engine, where
+    the law's twin runs, within AGREE).
+    """
+    blocks = BLOCK.findall(PAGE.read_text())
+    build, third = blocks[0], blocks[2]
+    assert "ControlLoop" in third
+    ns: dict = {}
+    exec(compile(build, f"{PAGE.name}: build block", "exec"), ns)
+    robot, traj, dt = ns["robot"], ns["traj"], ns["dt"]
+    q0 = traj(0.0).q + np.array([0.05, -0.05])  # 0.05 rad off [rad]
+    ns["hardware"] = hardware = SimulatedHardware(
+        PinocchioPlant(robot), q0, dt
+    )
+    exec(compile(third, f"{PAGE.name}: ControlLoop block", "exec"), ns)
+    ro = ftc.simulate(
+        robot,
+        ns["ctrl"],
+        traj,
+        q0,
+        t_final=ns["n_steps"] * dt,
+        dt=dt,
+        saturate=True,
+    )
+    np.testing.assert_allclose(
+        np.array(hardware.reads), ro.q[:-1], rtol=0, atol=AGREE
+    )
+    np.testing.assert_allclose(hardware.q[0], ro.q[-1], rtol=0, atol=AGREE)

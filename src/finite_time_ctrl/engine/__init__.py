@@ -106,6 +106,51 @@ def build_info() -> dict:
     return {"built": built, "pin": info.PINOCCHIO_VERSION if built else None}
 
 
+def cmake_dir() -> str:
+    """Return the CMake package directory of the C++ library.
+
+    The wheel installs ``libfinite_time_ctrl`` (the engine's stages and
+    laws, the library this package's module links), its public header
+    ``finite_time_ctrl/control_loop.hpp`` and
+    ``finite_time_ctrlConfig.cmake`` under ``finite_time_ctrl/lib``; the
+    library needs the Pinocchio of the ``pin`` wheel beside it
+    (``site-packages/cmeel.prefix``). ``python -m
+    finite_time_ctrl.cmake_dir`` prints both, as a CMAKE_PREFIX_PATH.
+
+    Raises:
+        SettingError: If the engine (and so the library) was not built,
+            saying why.
+    """
+    try:
+        info = importlib.import_module(f"{__name__}._build_info")
+    except ImportError:
+        info = None
+    if info is None or not info.BUILT:
+        reason = (
+            "finite_time_ctrl was imported from a source tree"
+            if info is None
+            else info.REASON
+        )
+        raise SettingError(
+            f"the C++ library is not installed: {reason}; install the "
+            f"package with a C++ compiler present (pip install .)"
+        )
+    here = os.path.dirname(os.path.abspath(info.__file__))
+    return os.path.join(
+        os.path.dirname(here), "lib", "cmake", "finite_time_ctrl"
+    )
+
+
+def cmeel_prefix() -> str:
+    """Return the prefix of the pin wheel's C++ Pinocchio the library uses.
+
+    Raises:
+        SettingError: As :func:`cmake_dir`.
+    """
+    site = os.path.dirname(os.path.dirname(os.path.dirname(cmake_dir())))
+    return os.path.join(os.path.dirname(site), "cmeel.prefix")
+
+
 def available() -> bool:
     """Return whether the compiled engine is built and loads here."""
     if "core" not in _state:
@@ -245,6 +290,8 @@ __all__ = [
     "MODES",
     "available",
     "build_info",
+    "cmake_dir",
+    "cmeel_prefix",
     "core",
     "dynamics",
     "mode",
