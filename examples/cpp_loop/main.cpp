@@ -1,6 +1,7 @@
 // A 1 kHz finite-time inverse dynamics loop (Su & Zheng 2011, Eq. (7)) in
 // C++ on finite_time_ctrl's library, against a plant simulated with
-// Pinocchio: ABA and the classical RK4 over each period, the torque held.
+// Pinocchio: its forward dynamics (ABA, or CRBA and a Cholesky solve for
+// mimic joints) and the classical RK4 over each period, the torque held.
 //
 //   cpp_loop URDF [t_final=3] [dt=0.001] [Kp=50] [Kd=25] [a1=0.5]
 //            [amplitude=0.5] [frequency=2] [q0=0.2,-0.1]
@@ -18,8 +19,11 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
 #include "finite_time_ctrl/control_loop.hpp"
@@ -38,12 +42,25 @@ std::vector<double> numbers(const std::string &text) {
   return out;
 }
 
+// The plant's joint accelerations under tau: ABA, or for a model with
+// mimic joints (which ABA refuses) M(q) a = tau - h(q, v), M from CRBA.
+Vec acceleration(const pinocchio::Model &model, pinocchio::Data &data,
+                 const Vec &q, const Vec &v, const Vec &tau) {
+  if (model.mimicking_joints.empty())
+    return pinocchio::aba(model, data, CRef(q), CRef(v), CRef(tau),
+                          pinocchio::Convention::WORLD);
+  pinocchio::crba(model, data, CRef(q), pinocchio::Convention::LOCAL);
+  data.M.triangularView<Eigen::StrictlyLower>() =
+      data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  const Vec nle = pinocchio::nonLinearEffects(model, data, q, v);
+  return data.M.llt().solve(tau - nle);
+}
+
 // The plant: one RK4 step of h [s] under the held torque tau, in place.
 void rk4(const pinocchio::Model &model, pinocchio::Data &data, Vec &q, Vec &v,
          const Vec &tau, double h) {
   auto accel = [&](const Vec &qs, const Vec &vs) -> Vec {
-    return pinocchio::aba(model, data, CRef(qs), CRef(vs), CRef(tau),
-                          pinocchio::Convention::WORLD);
+    return acceleration(model, data, qs, vs, tau);
   };
   const Vec a1 = accel(q, v);
   const Vec v2 = v + 0.5 * h * a1;
@@ -78,7 +95,10 @@ int main(int argc, char **argv) {
   }
   try {
     pinocchio::Model model;
-    pinocchio::urdf::buildModel(argv[1], model);
+    // mimic=true: a <mimic> joint follows its leader (the paper's arm has
+    // one, a rotor turning at half its joint's rate), as the Python
+    // package loads it.
+    pinocchio::urdf::buildModel(argv[1], model, false, true);
     pinocchio::Data data(model);
     const double dt = std::stod(opt["dt"]);  // [s]
     const double t_final = std::stod(opt["t_final"]);  // [s]

@@ -121,6 +121,7 @@ ControlLoop::ControlLoop(const pinocchio::Model &model, const std::string &law,
   m.dyn.has_damping = (m.dyn.damping.array() != 0.0).any();
   m.dyn.has_coulomb = (m.dyn.coulomb.array() != 0.0).any();
   m.dyn.euclidean = model.nq == model.nv;
+  m.dyn.mimic = !model.mimicking_joints.empty();
   m.reference = std::move(reference);
   MemberSpec spec;
   spec.law = law_spec(law, gains, model.nv);
