@@ -30,7 +30,6 @@ import numpy as np
 
 from ._checks import positive_number, real_array
 from ._compiled_loop import Describer, why_not_stages
-from ._loop import CHUNK
 from ._simulation_inputs import sampled
 from .actuators import Saturation
 from .controllers import FIDC
@@ -42,6 +41,13 @@ from .trajectories.base import Reference, Trajectory
 
 __all__ = ["ControlLoop"]
 
+#: Periods of the reference sampled at once (and of random draws taken):
+#: the call that samples them pays about 50 us plus 0.15-0.3 us a period
+#: (the trajectory's evaluation in NumPy), so 256 keeps that call near
+#: 0.1 ms, a tenth of a 1 kHz period, and adds under 0.5 us a call on
+#: average. (simulate samples 4096 at once; the samples are the same:
+#: each instant's reference is evaluated on its own.)
+REFERENCE_ROWS = 256
 #: The engine's refusals a step is fed past (src/engine/loop.hpp).
 _NO_REFERENCE, _NO_DRAWS = 7, 8
 
@@ -67,8 +73,9 @@ class ControlLoop:
         saturate: True (default): a final
             :class:`~finite_time_ctrl.actuators.Saturation` to the law's
             robot's URDF effort limits, as ``simulate(...,
-            saturate=True)``; a Saturation stage: that one; False: none
-            (a Pipeline's own final saturation stays).
+            saturate=True)``, unless a Pipeline has its own; a Saturation
+            stage: that one, replacing a Pipeline's; False: no other (a
+            Pipeline's own stays).
         engine: ``"auto"`` steps on the compiled engine where it has a twin
             of every stage, ``"cpp"`` requires it, ``"numpy"`` (or
             ``FTC_ENGINE=numpy``) forces NumPy. :attr:`engine` says which
@@ -305,21 +312,21 @@ class ControlLoop:
         return k
 
     def _sample(self, k):
-        """Sample the reference of instants k <= j < k + CHUNK."""
+        """Sample the reference of instants k <= j < k + REFERENCE_ROWS."""
         nq, nv = self._shape
-        t = np.arange(k, k + CHUNK) * self.dt
+        t = np.arange(k, k + REFERENCE_ROWS) * self.dt
         self._ref = tuple(
             np.ascontiguousarray(x, float)
             for x in sampled(self.trajectory, t, nq, nv)
         )
-        self._k0, self._rows = k, CHUNK
+        self._k0, self._rows = k, REFERENCE_ROWS
         if self._core is not None:
             self._core.set_reference(*self._ref, k)
 
     def _draw(self):
-        """Take the random draws of the next CHUNK calls (engine only)."""
+        """Take the random draws of the next REFERENCE_ROWS calls (engine)."""
         for f, feed in enumerate(self._feeds):
-            z, feed[1] = feed[0].draws(feed[1], CHUNK)
+            z, feed[1] = feed[0].draws(feed[1], REFERENCE_ROWS)
             self._core.bind(f, np.ascontiguousarray(z[:, 0, :]))
 
     def _checked(self, q, v):
@@ -352,6 +359,8 @@ def _saturated(pipeline: Pipeline, saturate) -> Pipeline:
     if isinstance(saturate, Saturation):
         return pipeline.with_saturation(saturate)
     if saturate is True:
+        if pipeline.saturation is not None:  # the Pipeline's own stays
+            return pipeline
         return pipeline.with_saturation(Saturation(pipeline.robot))
     if saturate is False:
         return pipeline

@@ -28,6 +28,7 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl import sensors
+from finite_time_ctrl.control_loop import REFERENCE_ROWS
 from finite_time_ctrl.engine import available
 from finite_time_ctrl.exceptions import SettingError, ShapeError
 from finite_time_ctrl.paper import Q0
@@ -68,6 +69,10 @@ def pipelines(robot):
         "delayed": ftc.Pipeline(
             fidc, sensor=sensors.MeasurementDelay(robot, 2)
         ),
+        "noisy": ftc.Pipeline(
+            ftc.IDC(robot, Kp=50.0, Kd=25.0),
+            sensor=sensors.Noise(robot, q_noise=1e-4, v_noise=1e-3, seed=3),
+        ),
         "encoders": ftc.Pipeline(
             ftc.IDC(robot, Kp=50.0, Kd=25.0),
             sensor=[
@@ -78,7 +83,7 @@ def pipelines(robot):
     }
 
 
-NAMES = ("fidc", "pid", "sampled_fidc", "delayed", "encoders")
+NAMES = ("fidc", "pid", "sampled_fidc", "delayed", "noisy", "encoders")
 
 
 def drive(loop, plant, q0, n_steps, give_v=True):
@@ -242,17 +247,21 @@ def test_the_engine_step_allocates_nothing(robot):
     """A step on the engine makes no Python object and no NumPy array.
 
     tracemalloc traces every allocation of a Python object and of NumPy
-    data. Over 1000 calls inside one chunk of the reference (after
-    WARM_UP), each call's
-    peak of traced memory over that of a call that makes nothing must stay
-    below NOTHING_MADE: a result array, a view, a temporary, or a Python
-    int or float of the instant would each exceed it. Two controls show
-    the measure sees them: a function that makes one view of q, and the
-    NumPy path. The result is the loop's one buffer, every call.
+    data. Over 1000 calls (after WARM_UP), each call's peak of traced
+    memory over that of a call that makes nothing must stay below
+    NOTHING_MADE: a result array, a view, a temporary, or a Python int or
+    float of the instant would each exceed it. The exception, by design,
+    is the call in REFERENCE_ROWS that samples the next rows of the
+    reference (in NumPy): those calls are set apart, and must be the only
+    ones that allocate. Two controls show the measure sees an allocation:
+    a function that makes one view of q, and the NumPy path. The result
+    is the loop's one buffer, every call.
     """
     pipeline = pipelines(robot)["delayed"]
     q, v = np.array(Q0), np.zeros(2)
-    times = [(k * DT, q, v) for k in range(1, WARM_UP + 1001)]
+    ks = np.arange(1, WARM_UP + 1001)
+    times = [(k * DT, q, v) for k in ks]
+    samples = ks[WARM_UP:] % REFERENCE_ROWS == 0  # the calls that sample
     extra = {}
     for engine in ("cpp", "numpy"):
         loop = ftc.ControlLoop(
@@ -262,7 +271,9 @@ def test_the_engine_step_allocates_nothing(robot):
         extra[engine] = call_peaks(loop.step, times)
         assert loop.step((WARM_UP + 1001) * DT, q, v) is out
     extra["view"] = call_peaks(lambda t, q, v: q[None], times)
-    assert extra["cpp"].max() < NOTHING_MADE, np.unique(extra["cpp"])
+    cpp = extra["cpp"]
+    assert cpp[~samples].max() < NOTHING_MADE, np.unique(cpp[~samples])
+    assert np.all(cpp[samples] > 1000)  # sampling allocates, and is seen
     assert np.median(extra["view"]) >= NOTHING_MADE, extra["view"]
     assert extra["numpy"].min() > 1000, extra["numpy"].min()
 
@@ -394,6 +405,19 @@ def test_engine_cpp_says_why_it_cannot(robot):
     auto = ftc.ControlLoop(law, PaperTrajectory(), dt=DT, sensor=positions)
     assert auto.engine == "numpy" and "estimator" in auto.engine_reason
     assert auto.step(0.0, np.array(Q0)).shape == (2,)  # it needs no v
+
+
+def test_a_pipelines_own_saturation_stays(robot):
+    own = ftc.actuators.Saturation(robot, limit=5.0)
+    pipeline = ftc.Pipeline(ftc.IDC(robot, Kp=50.0, Kd=25.0), actuator=own)
+    assert ftc.ControlLoop(pipeline, PaperTrajectory(), dt=DT).pipeline is (
+        pipeline
+    )
+    other = ftc.actuators.Saturation(robot, limit=7.0)
+    loop = ftc.ControlLoop(pipeline, PaperTrajectory(), dt=DT, saturate=other)
+    assert loop.pipeline.saturation is other
+    loop = ftc.ControlLoop(pipeline, PaperTrajectory(), dt=DT, saturate=False)
+    assert loop.pipeline.saturation is own
 
 
 def test_a_robot_gets_fidc_with_the_papers_gains(robot):
