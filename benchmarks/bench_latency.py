@@ -143,8 +143,8 @@ def markdown(env: dict, rows: list, n_calls: int) -> str:
         f"{env['clock_ns']:.0f} ns (included)",
         "",
         "- `ControlLoop.step` samples its reference 256 periods at a "
-        "time: one call in 256 pays for it (about 0.1 ms; in p99.9 and the "
-        "max, not p99)",
+        "time: one call in 256 pays for it (the trajectory's evaluation in "
+        "NumPy: in p99.9 and the max, not p99)",
         "",
         "| robot | nv | call | p50 [µs] | p99 [µs] | p99.9 [µs] "
         "| max [µs] | p50 / rnea p50 |",

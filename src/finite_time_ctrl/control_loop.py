@@ -41,12 +41,12 @@ from .trajectories.base import Reference, Trajectory
 
 __all__ = ["ControlLoop"]
 
-#: Periods of the reference sampled at once (and of random draws taken):
-#: the call that samples them pays about 50 us plus 0.15-0.3 us a period
-#: (the trajectory's evaluation in NumPy), so 256 keeps that call near
-#: 0.1 ms, a tenth of a 1 kHz period, and adds under 0.5 us a call on
-#: average. (simulate samples 4096 at once; the samples are the same:
-#: each instant's reference is evaluated on its own.)
+#: Periods of the reference sampled at once (and of random draws taken).
+#: The call that samples them pays the trajectory's evaluation in NumPy,
+#: about 50 us plus 0.15-0.3 us a period, and the checks around it: 0.2
+#: ms measured on the Panda for 256 (4096 would take 1-3 ms, more than a
+#: 1 kHz period), under 1 us a call on average. simulate samples 4096 at
+#: once; the samples are the same, each instant evaluated on its own.
 REFERENCE_ROWS = 256
 #: The engine's refusals a step is fed past (src/engine/loop.hpp).
 _NO_REFERENCE, _NO_DRAWS = 7, 8
