@@ -23,21 +23,17 @@ below the floor, and Kp 10 % off moves the error by about 2e-10 rad
 
 from __future__ import annotations
 
-import json
-import os
 import re
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import finite_time_ctrl as ftc
-from finite_time_ctrl.engine import available
 from finite_time_ctrl.plants import PinocchioPlant
 from finite_time_ctrl.trajectories import Sinusoid
+
+from ._cmake import build, needs_cmake, run
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "cpp_loop"
@@ -50,67 +46,21 @@ AMPLITUDE, FREQUENCY = 0.5, 2.0  # [rad], [rad/s]
 Q0 = np.array([0.2, -0.1])  # [rad]
 FLOOR = 1e-13  # [rad]
 
-pytestmark = [
-    pytest.mark.skipif(
-        shutil.which("cmake") is None
-        or (shutil.which("c++") or shutil.which("g++")) is None,
-        reason="needs cmake and a C++ compiler on PATH (CI has both)",
-    ),
-    pytest.mark.skipif(
-        not available(), reason="the C++ library was not built here"
-    ),
-]
+pytestmark = needs_cmake
 
 
 @pytest.fixture(scope="module")
 def program(tmp_path_factory):
-    """Configure and build the example; return its executable."""
-    build = tmp_path_factory.mktemp("cpp_loop")
-    prefix = subprocess.run(
-        [sys.executable, "-m", "finite_time_ctrl.cmake_dir"],
-        check=True,
-        capture_output=True,
-        text=True,
-    ).stdout.strip()
-    generator = ["-G", "Ninja"] if shutil.which("ninja") else []
-    run(
-        [
-            "cmake",
-            "-S",
-            str(EXAMPLE),
-            "-B",
-            str(build),
-            *generator,
-            f"-DCMAKE_PREFIX_PATH={prefix}",
-            "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON",
-        ]
-    )
-    run(["cmake", "--build", str(build), "-j", "2"])
-    exe = build / "cpp_loop"
+    """Configure and build the example; return it and its commands."""
+    build_dir = tmp_path_factory.mktemp("cpp_loop")
+    commands = build(EXAMPLE, build_dir)
+    exe = build_dir / "cpp_loop"
     assert exe.is_file()
-    commands = json.loads((build / "compile_commands.json").read_text())
     return exe, commands
 
 
-def run(cmd):
-    """Run ``cmd``; on failure, fail with its output."""
-    done = subprocess.run(
-        cmd,
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env={**os.environ, "CMAKE_BUILD_PARALLEL_LEVEL": "2"},
-    )
-    if done.returncode != 0:
-        pytest.fail(
-            f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stdout}\n"
-            f"{done.stderr}"
-        )
-    return done.stdout
-
-
 def final_error_of(exe, *args):
-    out = run([str(exe), str(URDF), *args])
+    out = run([exe, URDF, *args])
     match = re.search(r"final tracking error at t=\S+ s \[rad\]:(.*)", out)
     assert match, out
     return np.array([float(x) for x in match.group(1).split()])
