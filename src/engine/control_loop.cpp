@@ -155,30 +155,23 @@ void ControlLoop::step(double t, const Eigen::Ref<const Eigen::VectorXd> &q,
   check_size(v, m.model.nv, "v", "nv");
   check_size(tau_out, m.model.nv, "tau_out", "nv");
   const double dt = loop.dt();
-  if (std::isfinite(t) && !(loop.started() && loop.instant(t) <= loop.last()))
-    m.reference(static_cast<double>(loop.instant(t)) * dt, m.q_d, m.v_d,
-                m.a_d);
+  // Every check before the reference is asked for: a refused call
+  // changes nothing, the last reference included.
+  if (!q.allFinite()) not_finite(q, "q");
+  if (!v.allFinite()) not_finite(v, "v");
+  if (!std::isfinite(t))
+    throw std::invalid_argument("t must be finite; got " + std::to_string(t));
+  if (loop.started() && loop.instant(t) <= loop.last())
+    throw std::invalid_argument(
+        "t=" + std::to_string(t) + " s is not after the last call's "
+        "instant t=" + std::to_string(loop.last() * dt) +
+        " s: t must advance by at least dt=" + std::to_string(dt) +
+        " s (reset() to start again)");
+  m.reference(static_cast<double>(loop.instant(t)) * dt, m.q_d, m.v_d, m.a_d);
   // Eigen::Ref of a VectorXd is contiguous: its data() is the vector's.
-  switch (loop.step(t, q.data(), v.data(), m.q_d.data(), m.v_d.data(),
-                    m.a_d.data(), tau_out.data(), nullptr)) {
-    case Refused::None:
-      return;
-    case Refused::Q:
-      not_finite(q, "q");
-    case Refused::V:
-      not_finite(v, "v");
-    case Refused::TimeNotFinite:
-      throw std::invalid_argument("t must be finite; got " +
-                                  std::to_string(t));
-    case Refused::TimeNotAfter:
-      throw std::invalid_argument(
-          "t=" + std::to_string(t) + " s is not after the last call's "
-          "instant t=" + std::to_string(loop.last() * dt) +
-          " s: t must advance by at least dt=" + std::to_string(dt) +
-          " s (reset() to start again)");
-    default:
-      throw std::logic_error("ftc::ControlLoop: unexpected refusal");
-  }
+  if (loop.step(t, q.data(), v.data(), m.q_d.data(), m.v_d.data(),
+                m.a_d.data(), tau_out.data(), nullptr) != Refused::None)
+    throw std::logic_error("ftc::ControlLoop: a checked step was refused");
 }
 
 void ControlLoop::reset() { impl_->loop->reset(); }

@@ -41,35 +41,35 @@ int64_t Loop::instant(double t) const {
 Refused Loop::step(double t, const double *q, const double *v,
                    const double *q_d, const double *v_d, const double *a_d,
                    double *tau, uint8_t *sat) {
-  if (!std::isfinite(t)) return Refused::TimeNotFinite;
-  const int64_t k = instant(t);
-  if (started_ && k <= last_) return Refused::TimeNotAfter;
-  q_d_ = Eigen::Map<const Vec>(q_d, nq());
-  v_d_ = Eigen::Map<const Vec>(v_d, nv());
-  a_d_ = Eigen::Map<const Vec>(a_d, nv());
-  return run(k, q, v, tau, sat);
+  return run(t, q, v, q_d, v_d, a_d, tau, sat);
 }
 
 Refused Loop::step(double t, const double *q, const double *v, double *tau,
                    uint8_t *sat) {
+  return run(t, q, v, nullptr, nullptr, nullptr, tau, sat);
+}
+
+Refused Loop::run(double t, const double *q, const double *v,
+                  const double *q_d, const double *v_d, const double *a_d,
+                  double *tau, uint8_t *sat) {
+  // Every check first: a refused step changes nothing.
+  const int nq_ = nq(), nv_ = nv();
   if (!std::isfinite(t)) return Refused::TimeNotFinite;
   const int64_t k = instant(t);
   if (started_ && k <= last_) return Refused::TimeNotAfter;
   const int64_t row = k - k0_;
-  if (row < 0 || row >= rows_) return Refused::NoReference;
-  const int nq_ = nq(), nv_ = nv();
-  q_d_ = Eigen::Map<const Vec>(ref_q_.data() + row * nq_, nq_);
-  v_d_ = Eigen::Map<const Vec>(ref_v_.data() + row * nv_, nv_);
-  a_d_ = Eigen::Map<const Vec>(ref_a_.data() + row * nv_, nv_);
-  return run(k, q, v, tau, sat);
-}
-
-Refused Loop::run(int64_t k, const double *q, const double *v, double *tau,
-                  uint8_t *sat) {
-  const int nq_ = nq(), nv_ = nv();
+  if (!q_d && (row < 0 || row >= rows_)) return Refused::NoReference;
   if (!finite(q, nq_)) return Refused::Q;
   if (v && !finite(v, nv_)) return Refused::V;
   if (draws_ && calls_ >= draw_rows_) return Refused::NoDraws;
+  if (!q_d) {  // the table's row
+    q_d = ref_q_.data() + row * nq_;
+    v_d = ref_v_.data() + row * nv_;
+    a_d = ref_a_.data() + row * nv_;
+  }
+  q_d_ = Eigen::Map<const Vec>(q_d, nq_);
+  v_d_ = Eigen::Map<const Vec>(v_d, nv_);
+  a_d_ = Eigen::Map<const Vec>(a_d, nv_);
   q_ = Eigen::Map<const Vec>(q, nq_);
   if (v) v_ = Eigen::Map<const Vec>(v, nv_);
   const Clock clock{static_cast<double>(k) * dt_, dt_, calls_};

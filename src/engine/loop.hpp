@@ -80,7 +80,8 @@ class Loop {
   const Vec &a_d() const { return a_d_; }
 
  private:
-  Refused run(int64_t k, const double *q, const double *v, double *tau,
+  Refused run(double t, const double *q, const double *v, const double *q_d,
+              const double *v_d, const double *a_d, double *tau,
               uint8_t *sat);
 
   const Dynamics *law_dyn_;

@@ -59,6 +59,13 @@ def test_refusals_name_the_culprit(lines, case, message):
     assert re.search(message, outcome), outcome
 
 
+def test_a_refused_call_changes_nothing(lines):
+    """The last reference stays the accepted call's (t = 0.020 s)."""
+    assert lines["refused step"].startswith("refused: q must be finite")
+    assert lines["early step"].startswith("refused: t=0.019000 s")
+    assert float(lines["q_d after refusals"]) == 0.020
+
+
 def test_reset_and_missed(lines):
     assert lines["missed"] == "2"  # instants 11 and 12, between 10 and 13
     assert lines["t after reset"] == "accepted"

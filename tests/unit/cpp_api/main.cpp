@@ -23,6 +23,14 @@ void zero(double, Eigen::Ref<Vec> q_d, Eigen::Ref<Vec> v_d,
   a_d.setZero();
 }
 
+// q_d = t on every joint: what the last reference was is readable.
+void ramp(double t, Eigen::Ref<Vec> q_d, Eigen::Ref<Vec> v_d,
+           Eigen::Ref<Vec> a_d) {
+  q_d.setConstant(t);
+  v_d.setZero();
+  a_d.setZero();
+}
+
 void refused(const char *name, const std::function<void()> &f) {
   try {
     f();
@@ -86,6 +94,12 @@ int main(int argc, char **argv) {
   loop.reset();
   refused("t after reset", [&] { loop.step(0.0, q, v, tau); });
   std::printf("missed after reset: %ld\n", loop.missed());
+  ftc::ControlLoop timed(model, "idc", {{"Kp", {1.0}}, {"Kd", {1.0}}}, dt,
+                         ramp);
+  timed.step(0.020, q, v, tau);
+  refused("refused step", [&] { timed.step(0.021, Vec::Zero(2) * nan, v, tau); });
+  refused("early step", [&] { timed.step(0.019, q, v, tau); });
+  std::printf("q_d after refusals: %.17g\n", timed.q_d()[0]);
   std::string laws;
   for (const auto &name : ftc::ControlLoop::laws()) laws += " " + name;
   std::printf("laws:%s\n", laws.c_str());
