@@ -12,7 +12,7 @@ history, the actuators, the final saturation) between calls::
         q, v = driver.read()
         driver.send(loop.step(t, q, v))
 
-Each call is one period of :mod:`finite_time_ctrl._loop`'s loop: the same
+Each call is one period of the loop ``simulate`` runs: the same
 :meth:`~finite_time_ctrl.Pipeline.control` on NumPy, or the member twins
 a rollout runs on the compiled engine (``src/engine/loop.cpp``), which
 allocate nothing per call. The instant of a call is
@@ -89,7 +89,8 @@ class ControlLoop:
         engine_reason: Why the engine does not run it, or None.
 
     Raises:
-        TypeError: If ``controller`` or ``trajectory`` is not of its kind.
+        TypeError: If ``controller``, ``trajectory`` or ``saturate`` is not
+            of its kind.
         ShapeError: If the trajectory's sizes are not the robot's.
         SettingError: If ``dt`` is not > 0, a stage cannot run at ``dt``,
             the stages do not fit together, stages are given beside a
