@@ -1,4 +1,4 @@
-"""The Cartesian targets of the issue, measured: a TCP on a 10 cm circle.
+"""The Cartesian targets, measured: a TCP on a 10 cm circle.
 
 Usage (from a clone, after ``pip install -e ".[test]"``)::
 

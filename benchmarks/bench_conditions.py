@@ -1,4 +1,4 @@
-"""Every condition on the engine: its cost, and the issue's targets.
+"""Every condition on the engine: its cost, and its targets.
 
 Usage (from a clone, after ``pip install ".[bench]"``)::
 

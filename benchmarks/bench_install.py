@@ -1,8 +1,8 @@
-"""How long the README's install takes on a machine that has downloaded nothing.
+"""How long the README's install takes on a machine that downloaded nothing.
 
 Usage (from a clone)::
 
-    python benchmarks/bench_install.py [--extra test] [--out benchmarks/results]
+    python benchmarks/bench_install.py [--extra test] [--out DIR]
 
 Clones this checkout's HEAD into a temporary folder, makes a fresh virtual
 environment there and times ``pip install --no-cache-dir .`` (or

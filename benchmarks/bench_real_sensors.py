@@ -1,4 +1,4 @@
-"""Output-feedback FIDC on the sensors robots have: the targets of issue 21.
+"""Output-feedback FIDC on the sensors robots have, and its targets.
 
 Run ``python benchmarks/bench_real_sensors.py`` (``--quick``: one seed,
 the paper's arm only; ``--only paper|arms|observers``). It writes

@@ -1,4 +1,4 @@
-"""Throughput of a study against hand-arranged batches (issue 13).
+"""Throughput of a study against hand-arranged batches.
 
 Run ``python benchmarks/bench_study.py`` (``--quick`` for a smoke run:
 128 members of 0.2 s). It prints a Markdown report: a study of 1024

@@ -1,4 +1,4 @@
-"""Memory of a study's chunk against the member memory model (issue 18).
+"""Memory of a study's chunk against the member memory model.
 
 Run ``python benchmarks/bench_study_memory.py``. Each chunk size runs in
 a fresh spawned process, as a worker would: load the Panda (fingers

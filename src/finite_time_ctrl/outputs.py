@@ -249,8 +249,9 @@ class OutputDir:
         under ``ftc``, SIGINT and SIGTERM wait until it is done. The old
         manifest is first replaced by one marked incomplete, so an
         interrupt in a script of one's own, or even a hard kill, in the
-        middle of the renames leaves a directory that says it is partial. Files an earlier run listed in its manifest and this
-        run did not write are removed: the directory never mixes runs.
+        middle of the renames leaves a directory that says it is partial.
+        Files an earlier run listed in its manifest and this run did not
+        write are removed: the directory never mixes runs.
 
         Args:
             complete: Whether the run wrote everything it meant to.

@@ -1,4 +1,4 @@
-"""Pages built from hostile strings run no injected script (issue 10, 1).
+"""Pages built from hostile strings run no injected script.
 
 Every string that reaches an exported page (the robot's name from its
 URDF, rollout labels, a saved rollout's ``settings["controller"]``, the

@@ -185,7 +185,7 @@ def test_live_replay_in_the_browser_and_clean_exit(
 ):
     npz = rollout.save(tmp_path / "FIDC.npz")
     # It replays until Ctrl-C (no --once), however slow the machine: the
-    # test waits for the arm to move, not for a fixed time (issue 22: a
+    # test waits for the arm to move, not for a fixed time (a
     # 1 s sleep between screenshots failed 2 times in 3 on a loaded
     # machine), and the SIGINT below lands mid-stream.
     proc, url, port = start_view(npz, "--speed", "0.25")

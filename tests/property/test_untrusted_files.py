@@ -1,6 +1,6 @@
 """Property: an untrusted file gives a valid result or one library error.
 
-Issue 10, "How it is tested": rollout files (random bytes, random zips of
+Tested: rollout files (random bytes, random zips of
 random arrays, random metadata), trajectory files (random CSV and npz
 content) and URDFs (the bundled paper_2dof.urdf with one attribute
 replaced by a random string, number or NaN). The outcome is either a

@@ -1,4 +1,4 @@
-"""Steady error under a constant disturbance (issue 11, item 6).
+"""Steady error under a constant disturbance.
 
 With the model exact and the reference held at q_d, a constant torque d
 gives the plant the acceleration delta = M(q)^-1 d beyond the law's. At

@@ -1,4 +1,4 @@
-r"""FIDC's steady error under encoder quantization (issue 11, item 6).
+r"""FIDC's steady error under encoder quantization.
 
 **The bound.** With the model exact and the reference held at q_d, each
 joint's error obeys (Eq. (9) of [SuZheng2011], the law fed the measured

@@ -1,4 +1,4 @@
-"""Bad values given to the Python API are typed library errors (issue 22).
+"""Bad values given to the Python API are typed library errors.
 
 Before, ``q0="ab"`` was NumPy's ValueError, ``load_robot(5)`` a TypeError
 from ``os.fspath`` and ``t_final=1e308`` an OverflowError from

@@ -1,4 +1,4 @@
-"""Built-in scenario magnitudes scale with the robot (issue 22).
+"""Built-in scenario magnitudes scale with the robot.
 
 They were one set for every robot (2 N m disturbances, 0.5 N m Coulomb
 friction), sized for joints of about 1 kg m^2: on the Panda's wrist

@@ -88,7 +88,15 @@ def pipelines(robot):
     }
 
 
-NAMES = ("fidc", "pid", "sampled_fidc", "delayed", "noisy", "encoders", "ofidc")
+NAMES = (
+    "fidc",
+    "pid",
+    "sampled_fidc",
+    "delayed",
+    "noisy",
+    "encoders",
+    "ofidc",
+)
 #: The pipelines whose sensors or estimator make the velocity.
 NO_V = {"encoders", "ofidc"}
 

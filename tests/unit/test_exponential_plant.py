@@ -1,6 +1,6 @@
 """The implicit (exponential RK4) plant: stiff damping without substeps.
 
-Issue 11, item 3: URDF damping relaxing velocities at 1.5e4 1/s made the
+Observed: URDF damping relaxing velocities at 1.5e4 1/s made the
 explicit plant take 373 substeps per 1 ms period on xarm7.
 """
 

@@ -1,4 +1,4 @@
-"""Coulomb friction from the URDF and armature at load time (issue 11, 2)."""
+"""Coulomb friction from the URDF and armature at load time."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Loading a long chain is bounded (issue 10, item 10).
+"""Loading a long chain is bounded.
 
 A 500-link chain took 46 s and 8.1 GB to load and a 2000-link one ended
 in a MemoryError traceback: Pinocchio 4.1's ``createData`` allocates about
@@ -80,7 +80,7 @@ def _load_in_a_child(path):
 
 @pytest.mark.parametrize("kind", ["revolute", "fixed"])
 def test_a_deep_tree_is_refused_before_pinocchio_crashes_on_it(tmp_path, kind):
-    """Issue 22: 5000 links in a chain was SIGSEGV in buildModelFromUrdf.
+    """Observed: 5000 links in a chain was SIGSEGV in buildModelFromUrdf.
 
     Fixed joints recurse in the parser as moving ones do.
     """

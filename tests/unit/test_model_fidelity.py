@@ -1,4 +1,4 @@
-"""The model Pinocchio builds has the URDF's inertias (issue 10, 11-13).
+"""The model Pinocchio builds has the URDF's inertias.
 
 urdfdom drops an ``<inertial>`` whose numbers it cannot parse, although
 Python's ``float`` and our XML checks accept them: a 1000 kg link loaded

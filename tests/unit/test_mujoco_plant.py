@@ -1,4 +1,4 @@
-"""MuJoCoPlant: the same URDF in another engine (issue 11, item 7)."""
+"""MuJoCoPlant: the same URDF in another engine."""
 
 from __future__ import annotations
 

@@ -1,7 +1,4 @@
-"""Atomic outputs: files renamed into place, manifest last, one writer.
-
-Issue 10, items 3 and 4.
-"""
+"""Atomic outputs: files renamed into place, manifest last, one writer."""
 
 from __future__ import annotations
 
@@ -217,7 +214,7 @@ def test_a_planted_lock_file_is_refused_and_its_target_untouched(
     tmp_path, kind
 ):
     """Observed: ``ln -s ~/victim out/.ftc.lock`` made the lock open the
-    victim and truncate it (issue 22); a hard link did the same."""
+    victim and truncate it; a hard link did the same."""
     out = tmp_path / "out"
     out.mkdir()
     victim = tmp_path / "victim.txt"

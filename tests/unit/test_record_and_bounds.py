@@ -1,6 +1,6 @@
 """Bounded memory (``record_every``, ``max_memory``) and the state bound.
 
-Issue 10, items 6, 9 and 13 (NumPy scalars for dt and t_final).
+NumPy scalars are valid for dt and t_final.
 """
 
 from __future__ import annotations
@@ -260,7 +260,7 @@ def test_a_non_finite_last_torque_is_not_a_success(paper_arm):
 
 
 def test_numpy_scalars_are_valid_settings(paper_arm):
-    """np.float32(0.01) means 0.01, not 0.009999999776 (issue 10, 13)."""
+    """np.float32(0.01) means 0.01, not 0.009999999776."""
     ro = ftc.simulate(
         paper_arm,
         _fidc(paper_arm),

@@ -104,7 +104,7 @@ def _floor_error(robot, dt):
 
 @pytest.mark.parametrize("name", ["paper_2dof", *ARMS])
 def test_fidc_tracks_every_arm_down_to_the_sampling_floor(name):
-    """At 1 ms, URDF damping and friction as given (issue 11, item 3).
+    """At 1 ms, URDF damping and friction as given.
 
     xarm7, z1 and talos_arm relax velocities at up to 1.5e4 1/s (damping)
     and 7.5e5 1/s (friction at rest); with the torque compensated for the

@@ -1,6 +1,6 @@
 """SampledDampingCompensation: damping compensated for the held torque.
 
-Issue 11, item 3: with URDF damping relaxing velocities at 1.5e4 1/s, a
+Observed: with URDF damping relaxing velocities at 1.5e4 1/s, a
 torque computed as if continuous left FIDC at 0.28 rad on xarm7 at 1 ms.
 """
 
@@ -185,7 +185,7 @@ def test_z1_tracks_to_below_1e_4_at_1_ms():
     """z1's URDF damping (3.3e3 1/s) and friction (3.4e5 1/s at rest).
 
     Measured: 9.1e-7 rad compensated, 1.8e-3 rad with the plain law (the
-    target of issue 11 is 1e-4). The plant is the default implicit one,
+    target is 1e-4). The plant is the default implicit one,
     whose final error agrees with a converged explicit rollout (173
     substeps per period) to 6e-11 rad (docs/real_robots.md).
     """

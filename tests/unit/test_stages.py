@@ -1,5 +1,5 @@
 """The stages of the loop: sensors and actuators on one clock, composable,
-seeded, for every law (issue "The loop a robot runs")."""
+seeded, for every law."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A rollout that ends far from its reference is not a success (issue 22).
+"""A rollout that ends far from its reference is not a success.
 
 An all-point-mass arm under ``--lenient`` ended at 21.8 rad and a hand
 with Coulomb friction on ``--plant mujoco`` at 50.6 rad, each reported as

@@ -1,6 +1,6 @@
 """What a URDF says that the parsers drop, and which joints it actuates.
 
-Issue 22: ``<origin quat=...>`` was dropped without a word (honouring it
+Observed: ``<origin quat=...>`` was dropped without a word (honouring it
 changed g(q) by 3 % and M(q) by 1 % on the file that uses it), unknown
 joint attributes too, and ``<transmission>`` was ignored: a file that
 actuates only its elbow got torque on both joints, silently. Messages
@@ -227,7 +227,7 @@ _ROD = (
 def test_mujoco_refuses_a_zero_principal_inertia_before_compiling(
     tmp_path, ixx, i, needle
 ):
-    """Issue 22: MuJoCo's raw compile error was shown instead."""
+    """Observed: MuJoCo's raw compile error was shown instead."""
     path = write(tmp_path, arm_urdf(fore_inertial=_ROD.format(ixx=ixx, i=i)))
     robot = ftc.load_robot(path)  # physical: the loader takes it
     with pytest.raises(ftc.ModelError) as info:

@@ -1,4 +1,4 @@
-"""URDFs from anywhere: arm files that ship inside PyPI packages (issue 22).
+"""URDFs from anywhere: arm files that ship inside PyPI packages.
 
 Files no one here wrote, from the wheels of three test dependencies
 (``pyproject.toml``'s ``test`` extra; nothing is downloaded at run time):
@@ -94,7 +94,7 @@ FILES = [
 
 #: M(q) and g(q) of Pinocchio and MuJoCo agree to round-off: both sum the
 #: same inertias along the same chain; 1e-9 of the matrix's size leaves
-#: room for long chains of products (the issue measured 2.5e-15).
+#: room for long chains of products (measured: 2.5e-15).
 REL_TOL = 1e-9
 
 

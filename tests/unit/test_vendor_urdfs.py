@@ -1,6 +1,6 @@
 """URDFs no one here wrote: harmless defects load, real ones are refused.
 
-Issue 11, item 1: a vendor file whose base link has mass 0 and a non-zero
+Observed: a vendor file whose base link has mass 0 and a non-zero
 inertia (welded to the world, so the inertia never enters the dynamics)
 loads with a warning; the same defect on a moving link is refused with a
 message naming the override; a kinematics-only file is refused with

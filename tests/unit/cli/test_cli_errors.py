@@ -18,7 +18,7 @@ CASES = [
     (["track", "pnda"], r"did you mean panda"),
     (["view", "no_such_rollout.npz"], r"no_such_rollout\.npz"),
     (["paper", "--no-figures", "--out", "a_file"], r"File exists.*a_file"),
-    # Issue 22: each was an internal error (an OverflowError, or NaN from
+    # Observed: each was an internal error (an OverflowError, or NaN from
     # the damping's relaxation rate).
     (
         ["track", "paper_2dof", "--dt", "5e-324"],

@@ -1,4 +1,4 @@
-"""An unexpected error is one line and where to report it (issue 10, 14).
+"""An unexpected error is one line and where to report it.
 
 The traceback is printed only with ``ftc --debug``.
 """

@@ -1,6 +1,6 @@
 """``ftc paper`` and ``ftc track`` write their outputs as one unit.
 
-Issue 10, items 3, 4, 5 and 12: a manifest written last, the previous
+Observed: a manifest written last, the previous
 output kept by a failed run, one run at a time per directory, an
 interrupted ``ftc paper`` keeping the controllers it finished, and no
 non-finite figure written as a result.

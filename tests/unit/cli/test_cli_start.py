@@ -1,6 +1,6 @@
 """The first instructions of ``ftc``: Ctrl-C, closed pipes, missing extras.
 
-Issue 22: Ctrl-C in the first 0.7 s of any command (Pinocchio's and
+Observed: Ctrl-C in the first 0.7 s of any command (Pinocchio's and
 NumPy's imports) printed a full KeyboardInterrupt traceback;
 ``ftc compare --list-scenarios | head -1`` ended in "error: [Errno 32]
 Broken pipe", exit 2; ``--plant mujoco`` without MuJoCo was reported as an

@@ -167,7 +167,7 @@ def test_view_serves_the_printed_url_and_leaves_nothing(
 
 
 def test_view_of_a_failed_rollout_draws_its_finite_samples(tmp_path, capsys):
-    """Issue 22: NaN positions ended in an internal LinAlgError."""
+    """Observed: NaN positions ended in an internal LinAlgError."""
     arm = ftc.load_robot("paper_2dof")
     r = paper_rollout(arm, "FIDC", t_final=0.5)
     r.q[200:] = np.nan
@@ -200,7 +200,7 @@ def test_view_of_a_rollout_without_a_finite_sample_is_one_line(
 
 
 def test_view_replays_a_rollout_with_locked_joints(tmp_path, capsys):
-    """Issue 22: the rollout did not record its locks; ftc view refused it.
+    """Observed: the rollout did not record its locks; ftc view refused it.
 
     "q has shape (N, 1) but the robot 'arm' has nq=2": the robot was
     loaded again without the locked joint, and ftc view had no --lock.

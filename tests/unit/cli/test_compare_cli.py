@@ -110,7 +110,7 @@ def test_the_same_seed_gives_the_same_table_another_seed_other_noise():
         (["--scenarios", "nominal,windy"], "no scenario is named 'windy'"),
         (["--controllers", "fidc,lqr"], "no controller is named 'lqr'"),
         (["--scenarios", "nominal,,noise"], "comma-separated list"),
-        # Observed (issue 18): grew to 2 GB, ignoring SIGTERM for 12 min.
+        # Observed: grew to 2 GB, ignoring SIGTERM for 12 min.
         (["--seeds", "100000000"], "more than max_members=1000000"),
     ],
 )
@@ -128,7 +128,7 @@ def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
     ("text", "needle"),
     [
         ("[scenarios.a\n", "is not a TOML scenario file"),
-        # Observed (issue 18): a RecursionError, as an internal error.
+        # Observed: a RecursionError, as an internal error.
         ("x = " + "[" * 5000 + "]" * 5000, "nests arrays or tables too"),
         ("[scenario.a]\nx = 1\n", "unknown keys ['scenario']"),
         (
@@ -160,7 +160,7 @@ def test_a_bad_name_exits_2_naming_it(tmp_path, capsys, argv, needle):
             '[scenarios.tuned]\n"gain.Kp" = 20.0\n',
             "scenario 'tuned': factor 'gain.Kp': a scenario sets plant.*",
         ),
-        # Issue 22: an internal TypeError before.
+        # Observed: an internal TypeError before.
         (
             '[scenarios.big]\ndisturbance = "big"\n',
             "scenario 'big': disturbance must be a table; got 'big'",

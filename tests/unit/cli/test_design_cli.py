@@ -122,7 +122,7 @@ _FINGER = """
 
 
 def test_design_locks_a_finger_and_says_how_to_track(tmp_path, capsys):
-    """Issue 22: ftc design panda designed gains for a finger."""
+    """Observed: ftc design panda designed gains for a finger."""
     from tests.unit._urdf import arm_urdf, write
 
     urdf = write(tmp_path, arm_urdf(extra=_FINGER))
@@ -145,7 +145,7 @@ def test_design_locks_a_finger_and_says_how_to_track(tmp_path, capsys):
 def test_design_labels_a_prismatic_joint_in_metres_and_newtons(
     tmp_path, capsys
 ):
-    """Issue 22: a prismatic joint was "80.0 N m", settled to "rad"."""
+    """Observed: a prismatic joint was "80.0 N m", settled to "rad"."""
     from tests.unit._urdf import arm_urdf, write
 
     urdf = write(tmp_path, arm_urdf(elbow_type="prismatic"))

@@ -1,4 +1,4 @@
-"""``ftc doctor`` and the one notice of a missing engine (issue 22).
+"""``ftc doctor`` and the one notice of a missing engine.
 
 Before, ``ftc paper`` without the engine printed Python's raw warning (a
 file path and a source line) where ``ftc track`` printed one clean line,

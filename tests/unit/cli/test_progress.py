@@ -66,7 +66,7 @@ def test_off_a_terminal_ftc_prints_lines_not_a_bar(tmp_path, capsys):
 
 
 def test_off_a_terminal_a_long_job_prints_a_line_every_interval():
-    """Issue 22: ``ftc compare`` printed nothing for 4.5 min off a tty."""
+    """Observed: ``ftc compare`` printed nothing for 4.5 min off a tty."""
     import io
 
     from finite_time_ctrl.progress import ProgressLines

@@ -1,6 +1,6 @@
 """SIGINT and SIGTERM at random moments of ``ftc paper`` and ``ftc track``.
 
-Issue 10, items 3 and 5. Observed before: an empty ``metrics.json``, a
+Observed before: an empty ``metrics.json``, a
 truncated ``rollout.npz`` and 0-byte PNGs after a signal. Each trial
 signals a run into a directory that holds a complete output, at a seeded
 random moment after the run took its lock; afterwards the directory is

@@ -148,7 +148,7 @@ def test_robots_lists_the_example_robot_data_arms(capsys):
 
 
 def test_track_figures_label_each_axis_with_its_joints_unit(tmp_path):
-    """Issue 22: units only in titles ("[rad or m]" on any arm), 6-7 pt
+    """Observed: units only in titles ("[rad or m]" on any arm), 6-7 pt
     labels, and the wrapper's class as the controller's name."""
     import matplotlib
 

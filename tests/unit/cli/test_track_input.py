@@ -1,6 +1,6 @@
 """``ftc track`` input that used to leak or be misread: one line, exit 2.
 
-Issue 10, items 13, 14 and 15. Each case failed before its fix: a
+Each case failed before its fix: a
 traceback-like internal error (exit 1), an error naming the wrong cause
 (``q0`` for ``--initial-offset``), or a silent substitution.
 """

@@ -1,6 +1,6 @@
 """Rollout.load checks what a file declares before reading it.
 
-Issue 10, items 8 and 14: a 7.8 MB zip inflated to 8 GB; truncated or
+Observed: a 7.8 MB zip inflated to 8 GB; truncated or
 non-zip files, a ``.npy`` renamed ``.npz``, metadata with missing keys,
 the wrong types or deep nesting, complex arrays: each is one
 RolloutFileError naming the file, and exit 2 through ``ftc view``.

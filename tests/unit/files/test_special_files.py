@@ -1,6 +1,6 @@
 """Files a user names are regular files, checked before they are read.
 
-Issue 22: ``ftc view /dev/zero`` read 2.5 GB and reported an internal
+Observed: ``ftc view /dev/zero`` read 2.5 GB and reported an internal
 MemoryError; ``ftc view`` of a FIFO hung for ever. Every reader of a
 user's file (rollouts, URDFs, trajectories, TOML and gains files) now
 opens it without blocking and refuses anything but a regular file, by

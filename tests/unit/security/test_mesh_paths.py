@@ -1,4 +1,4 @@
-"""Mesh paths stay inside their package or the URDF's tree (issue 10, 2).
+"""Mesh paths stay inside their package or the URDF's tree.
 
 A URDF's ``<mesh filename>`` is read by Pinocchio and embedded in exported
 pages; after resolving ``..`` and symbolic links it must lie inside the

@@ -1,6 +1,6 @@
 """Meshes of URDFs from anywhere, and who may widen where they are read.
 
-Issue 22:
+Observed:
 
 - a rollout whose settings named a URDF with a ``file://`` mesh outside
   its tree and ``plant_package_dirs=["/"]`` made ``ftc view r.npz --html``

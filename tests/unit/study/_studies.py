@@ -53,7 +53,7 @@ def assert_same_table(a, b, atol=1e-12):
 
     Every executor runs the same chunks through the same operations, so
     the numbers should agree to the last bit; 1e-12 (absolute, on metrics
-    of order 1e-3..1e3) is the bound issue 13 sets, slack enough for a
+    of order 1e-3..1e3) is the studies' bound, slack enough for a
     worker whose libm rounds a transcendental differently.
     """
     assert len(a) == len(b)

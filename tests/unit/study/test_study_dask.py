@@ -1,7 +1,7 @@
 """Studies on a real Dask cluster: `dask scheduler` and `dask worker`.
 
-Issue 13 asked for the same table on a cluster and a lost worker
-survived; issue 18 for what a user who outgrew one machine meets: edited
+The same table on a cluster, a lost worker survived, and what a user
+who outgrew one machine meets: edited
 robot files on warm workers, recipes from the user's own script, workers
 without the client's file system, errors that name the worker.
 """

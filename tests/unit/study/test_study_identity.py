@@ -1,6 +1,6 @@
 """A study is its content: edited files, changed specs and damaged parts.
 
-Issue 18, "Silently wrong or mixed results": none of these may mix the
+Silently wrong or mixed results: none of these may mix the
 members of two studies, or reuse a robot built from old bytes.
 """
 

@@ -1,4 +1,4 @@
-"""A recorded reference must meet the run (issue 22).
+"""A recorded reference must meet the run.
 
 A CSV timestamped from t = 1000 s with ``--t-final 2`` held its first
 sample, exited 0 and reported |e| = 4.9e-10: the run covered none of the

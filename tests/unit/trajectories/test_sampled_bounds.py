@@ -1,6 +1,6 @@
 """Sampled trajectories: O(K) spline, bounded and checked files.
 
-Issue 10, items 7 and 14: a 20 000-row CSV took 67 s and 6.5 GB (the C2
+Observed: a 20 000-row CSV took 67 s and 6.5 GB (the C2
 spline built a dense K x K system); a 50 MB CSV tried to allocate 16 TiB;
 binary or Latin-1 CSVs, a ``.npy`` renamed ``.npz``, truncated or
 complex-valued archives raised builtin exceptions or lost data.

@@ -256,7 +256,7 @@ def test_paper_pages_one_per_controller_and_all(arm, fidc_rollout, tmp_path):
 
 
 def test_script_json_cannot_close_the_script_and_reads_back():
-    """Issue 10, item 1: JSON in a <script> escapes <, >, & and U+2028/9."""
+    """Observed: JSON in a <script> escapes <, >, & and U+2028/9."""
     from finite_time_ctrl.viewer.html import script_json
 
     value = {"x": "</script><!--<script>&amp;\u2028\u2029", "n": [1.5]}

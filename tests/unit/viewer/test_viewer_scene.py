@@ -127,7 +127,7 @@ def test_set_camera_uses_meshcat_property_paths():
 
 @pytest.mark.parametrize("fps, speed", [(1e9, 1.0), (30.0, 1e-9)])
 def test_frame_counts_are_bounded_before_allocating(fps, speed):
-    """Issue 10, item 10: fps=1e9 or speed=1e-9 ended in MemoryError."""
+    """Observed: fps=1e9 or speed=1e-9 ended in MemoryError."""
     from finite_time_ctrl.exceptions import SettingError
     from finite_time_ctrl.viewer._scene import MAX_FRAMES, frame_indices
 

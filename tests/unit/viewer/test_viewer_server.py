@@ -153,7 +153,7 @@ _UPGRADE = {
 
 
 def test_a_foreign_host_or_origin_is_refused():
-    """Issue 22: DNS rebinding got 101 and the whole scene.
+    """Observed: DNS rebinding got 101 and the whole scene.
 
     A page of evil.example whose name now points at 127.0.0.1 sends its
     own name as Host and as Origin.
@@ -187,7 +187,7 @@ def test_a_foreign_host_or_origin_is_refused():
 
 
 def test_the_favicon_is_answered_and_nothing_is_logged(caplog):
-    """Issue 22: every page load printed tornado's favicon 404."""
+    """Observed: every page load printed tornado's favicon 404."""
     with caplog.at_level("DEBUG", logger="tornado.access"):
         with MeshcatServer(0) as server:
             own = f"127.0.0.1:{server.port}"
