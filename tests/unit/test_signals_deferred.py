@@ -20,6 +20,18 @@ from finite_time_ctrl._critical import critical
 from finite_time_ctrl.cli._signals import Terminated, handled
 
 
+@pytest.fixture(autouse=True)
+def python_handlers():
+    """Python's own handlers, whatever the test runner was started with
+    (``nohup`` starts it ignoring SIGINT)."""
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    yield
+    for s, handler in old.items():
+        signal.signal(s, handler)
+
+
 @pytest.fixture
 def other_thread():
     done = threading.Event()
@@ -101,3 +113,4 @@ def test_outside_the_main_thread_nothing_is_held():
     worker.start()
     worker.join()
     assert seen == [False]
+
