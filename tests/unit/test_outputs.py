@@ -22,6 +22,7 @@ from finite_time_ctrl.outputs import (
     atomic_write,
     output_status,
 )
+from tests.rollouts import zero_rollout
 
 
 def _full_disk(f):
@@ -47,17 +48,10 @@ def test_an_atomic_file_gets_the_mode_open_would_give(tmp_path):
 
 
 def _tiny_rollout(n=4):
-    z = np.zeros((n, 2))
-    return Rollout(
-        t=np.arange(n) * 1e-3,
-        q=z,
-        v=z,
-        tau=z,
-        q_d=z,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
+    return zero_rollout(
+        n,
+        2,
+        dt=1e-3,
         settings={"dt": 1e-3, "t_final": (n - 1) * 1e-3, "q0": [0.0, 0.0]},
     )
 

@@ -13,6 +13,7 @@ from finite_time_ctrl import viewer
 from finite_time_ctrl.exceptions import SettingError
 from finite_time_ctrl.paper import Q0, paper_controllers
 from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.rollouts import zero_rollout
 
 
 @pytest.fixture(scope="module")
@@ -91,17 +92,10 @@ def test_to_dataframe_is_tidy_with_units(rollout):
 
 
 def test_to_dataframe_leaves_out_q_when_nq_differs_from_nv():
-    z2, z3 = np.zeros((4, 2)), np.zeros((4, 3))
-    ro = ftc.Rollout(
-        t=np.arange(4.0),
-        q=z3,
-        v=z2,
-        tau=z2,
-        q_d=z3,
-        v_d=z2,
-        a_d=z2,
-        e=z2,
-        de=z2,
+    ro = zero_rollout(
+        4,
+        2,
+        nq=3,
         settings={"joint_names": ["a", "b"]},
     )
     df = ro.to_dataframe()

@@ -11,6 +11,7 @@ import finite_time_ctrl as ftc
 from finite_time_ctrl.paper import Q0, paper_controllers
 from finite_time_ctrl.rollout_settings import BatchInfo, RolloutSettings
 from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.rollouts import zero_rollout
 
 #: The keys of a simulate() rollout's settings in this release's files.
 KEYS = [
@@ -117,17 +118,9 @@ def test_a_file_written_before_loads_and_writes_back_the_same(tmp_path):
 
 
 def test_a_dict_given_to_rollout_becomes_the_record():
-    z = np.zeros((2, 1))
-    ro = ftc.Rollout(
-        t=np.arange(2.0),
-        q=z,
-        v=z,
-        tau=z,
-        q_d=z,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
+    ro = zero_rollout(
+        2,
+        1,
         settings={"dt": 0.5, "mine": 1},
     )
     assert isinstance(ro.settings, RolloutSettings)

@@ -17,6 +17,7 @@ import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
+from tests.rollouts import zero_rollout
 from tests.viewer_testing import (
     children,
     paper_rollout,
@@ -42,17 +43,9 @@ def test_view_html_writes_the_page_and_says_where(
 
 
 def test_view_of_an_unknown_robot_says_how_to_fix_it(tmp_path, capsys):
-    z = np.zeros((2, 2))
-    r = ftc.Rollout(
-        t=np.arange(2.0),
-        q=z,
-        v=z,
-        tau=z,
-        q_d=z,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
+    r = zero_rollout(
+        2,
+        2,
         settings={"dt": 1.0, "plant": "no_such"},
     )
     path = r.save(tmp_path / "r.npz")

@@ -19,13 +19,13 @@ from __future__ import annotations
 import os
 import warnings
 
-import numpy as np
 import pytest
 
 import finite_time_ctrl as ftc
 from finite_time_ctrl.cli import main
 from finite_time_ctrl.exceptions import ModelError, ViewerWarning
 from finite_time_ctrl.viewer import _scene
+from tests.rollouts import zero_rollout
 from tests.unit._urdf import _INERTIAL, arm_urdf
 from tests.viewer_testing import swing
 
@@ -52,17 +52,9 @@ def secret(tmp_path):
 
 
 def _rollout_naming(urdf, **settings):
-    z = np.zeros((2, 2))
-    r = ftc.Rollout(
-        t=np.arange(2.0),
-        q=z,
-        v=z,
-        tau=z,
-        q_d=z,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
+    r = zero_rollout(
+        2,
+        2,
         settings={
             "dt": 1.0,
             "plant": "arm",

@@ -23,6 +23,7 @@ import umsgpack
 import finite_time_ctrl as ftc
 from finite_time_ctrl import viewer
 from finite_time_ctrl.viewer import _scene
+from tests.rollouts import zero_rollout
 from tests.viewer_testing import panda, swing
 
 
@@ -206,17 +207,9 @@ def test_panda_meshes_are_embedded_without_ghost_by_default(tmp_path):
 
 
 def test_mismatched_rollout_is_refused(arm, tmp_path):
-    z = np.zeros((3, 3))
-    bad = ftc.Rollout(
-        t=np.arange(3.0),
-        q=z,
-        v=z,
-        tau=z,
-        q_d=z,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
+    bad = zero_rollout(
+        3,
+        3,
         settings={"dt": 1.0},
     )
     with pytest.raises(
