@@ -36,3 +36,25 @@ def zero_rollout(n, nv, *, nq=None, dt=1.0, settings=None):
         de=zv,
         settings=settings or {},
     )
+
+
+def replay_rollout(t, q, nv):
+    """Return a Rollout that moves through positions ``q`` at times ``t``.
+
+    The reference is the motion itself (``q_d = q``); velocities, torques
+    and errors are zero: what the viewer draws, nothing more.
+    """
+    t = np.asarray(t, float)
+    z = np.zeros((t.size, nv))
+    return ftc.Rollout(
+        t=t,
+        q=q,
+        v=z,
+        tau=z,
+        q_d=q,
+        v_d=z,
+        a_d=z,
+        e=z,
+        de=z,
+        settings={"dt": float(t[1] - t[0])},
+    )

@@ -22,6 +22,7 @@ import pinocchio as pin
 import finite_time_ctrl as ftc
 from finite_time_ctrl.paper import paper_controllers
 from finite_time_ctrl.trajectories import PaperTrajectory
+from tests.rollouts import replay_rollout
 
 #: example-robot-data's robots (a dependency of finite_time_ctrl).
 EXAMPLE_ROBOTS = (
@@ -46,19 +47,7 @@ def swing(robot, joint=0, n=31, duration=1.0, amplitude=1.0):
     t = np.linspace(0.0, duration, n)
     q = np.tile(robot.neutral(), (n, 1))
     q[:, joint] += amplitude * np.sin(np.pi * t / duration)
-    z = np.zeros((n, robot.nv))
-    return ftc.Rollout(
-        t=t,
-        q=q,
-        v=z,
-        tau=z,
-        q_d=q,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
-        settings={"dt": duration / (n - 1)},
-    )
+    return replay_rollout(t, q, robot.nv)
 
 
 #: Browser viewport of the browser tests [px].

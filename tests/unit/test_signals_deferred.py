@@ -113,4 +113,3 @@ def test_outside_the_main_thread_nothing_is_held():
     worker.start()
     worker.join()
     assert seen == [False]
-

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 import yourdfpy
 
-import finite_time_ctrl as ftc
 from finite_time_ctrl import viewer
 from finite_time_ctrl.viewer import _captions, _scene, frame_indices
 from finite_time_ctrl.viewer._layout import grid_cell
+from tests.rollouts import replay_rollout
 from tests.unit.viewer.test_viewer_html import decode_page
 from tests.viewer_testing import EXAMPLE_ROBOTS, PANDA_URDF, panda
 
@@ -80,19 +80,7 @@ def _panda_reaching_down(robot):
     q[:, 0] = 0.8 * t  # a turn: not a planar motion, so seen from above
     q[:, 3] = -1.0
     q[:, 1] = 1.7 * np.sin(0.5 * np.pi * t)
-    z = np.zeros((n, robot.nv))
-    return ftc.Rollout(
-        t=t,
-        q=q,
-        v=z,
-        tau=z,
-        q_d=q,
-        v_d=z,
-        a_d=z,
-        e=z,
-        de=z,
-        settings={"dt": 1.0 / (n - 1)},
-    )
+    return replay_rollout(t, q, robot.nv)
 
 
 @pytest.fixture(scope="module")
