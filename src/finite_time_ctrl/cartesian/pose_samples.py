@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .._npz import NpzArchive, check_real
 from ..exceptions import ShapeError, TrajectoryError
 from ..trajectories._cubic import cubic_evaluate, cubic_moments
 from ..trajectories.spline import check_samples
@@ -161,28 +160,9 @@ def _rotations(rotations, k) -> np.ndarray:
 
 
 def _read_npz(path, max_bytes):
-    with NpzArchive(path, TrajectoryError, "pose .npz") as archive:
-        missing = [k for k in ("t", "pose") if k not in archive.names]
-        if missing:
-            raise TrajectoryError(
-                f"{path}: a pose .npz needs arrays t (K,) and pose (K, 7); "
-                f"missing {', '.join(missing)}"
-            )
-        t, pose = archive.header("t"), archive.header("pose")
-        for header in (t, pose):
-            check_real(archive, header, kinds="iuf")
-        if len(t.shape) != 1 or len(pose.shape) != 2 or pose.shape[1] != 7:
-            raise TrajectoryError(
-                f"{path}: t must have shape (K,) and pose (K, 7); got "
-                f"{t.shape} and {pose.shape}"
-            )
-        if t.nbytes + pose.nbytes > max_bytes:
-            raise TrajectoryError(
-                f"{path}: its arrays take {t.nbytes + pose.nbytes} bytes, "
-                f"more than the limit of {max_bytes} bytes"
-            )
-        t = np.asarray(archive.read(t), dtype=float)
-        pose = np.asarray(archive.read(pose), dtype=float)
+    from ..trajectories.sampled import read_npz_samples
+
+    t, pose = read_npz_samples(path, "pose", max_bytes, "pose", width=7)
     if pose.shape[0] != t.shape[0]:
         raise ShapeError(
             f"{path}: t has {t.shape[0]} samples but pose has {pose.shape[0]}"

@@ -127,33 +127,59 @@ class SampledTrajectory(OffsetTrajectory):
 
 
 def _read_npz(path, max_bytes):
-    with NpzArchive(path, TrajectoryError, "trajectory .npz") as archive:
-        missing = [k for k in ("t", "q") if k not in archive.names]
+    t, q = read_npz_samples(path, "q", max_bytes, "trajectory")
+    return t, q, None
+
+
+def read_npz_samples(path, name, max_bytes, what, width=None):
+    """Return ``(t, values)`` of a ``.npz`` holding arrays ``t`` and ``name``.
+
+    The headers are checked (real numbers, ``t`` of shape (N,), ``name``
+    of (N,) or (N, n), ``n == width`` if given, at most ``max_bytes`` in
+    all) before a byte of data is read; one-column values come back as
+    (N, 1).
+
+    Args:
+        path: The file.
+        name: The values' array (``"q"``, ``"pose"``).
+        max_bytes: The largest arrays read [bytes].
+        what: What the file is, for messages (``"trajectory"``).
+        width: The number of values a sample must have, or None.
+
+    Raises:
+        TrajectoryError: If an array is missing, not real, of another
+            shape, or too large.
+    """
+    shape = "(N, n)" if width is None else f"(N, {width})"
+    with NpzArchive(path, TrajectoryError, f"{what} .npz") as archive:
+        missing = [k for k in ("t", name) if k not in archive.names]
         if missing:
             raise TrajectoryError(
-                f"{path}: a trajectory .npz needs arrays t and q; missing "
-                f"{', '.join(missing)} (has "
+                f"{path}: a {what} .npz needs arrays t (N,) and {name} "
+                f"{shape}; missing {', '.join(missing)} (has "
                 f"{', '.join(archive.names) or 'none'})"
             )
-        t, q = archive.header("t"), archive.header("q")
-        for header in (t, q):
+        t, x = archive.header("t"), archive.header(name)
+        for header in (t, x):
             check_real(archive, header, kinds="iuf")
-        if len(t.shape) != 1 or len(q.shape) not in (1, 2):
+        wide = len(x.shape) == 2 and (width is None or x.shape[1] == width)
+        flat = width is None and len(x.shape) == 1
+        if len(t.shape) != 1 or not (wide or flat):
             raise TrajectoryError(
-                f"{path}: t must have shape (N,) and q shape (N, n); got "
-                f"{t.shape} and {q.shape}"
+                f"{path}: t must have shape (N,) and {name} shape {shape}; "
+                f"got {t.shape} and {x.shape}"
             )
-        if t.nbytes + q.nbytes > max_bytes:
+        if t.nbytes + x.nbytes > max_bytes:
             raise TrajectoryError(
-                f"{path}: its arrays t {t.shape} and q {q.shape} take "
-                f"{t.nbytes + q.nbytes} bytes, more than the limit of "
+                f"{path}: its arrays t {t.shape} and {name} {x.shape} take "
+                f"{t.nbytes + x.nbytes} bytes, more than the limit of "
                 f"{max_bytes} bytes; pass max_bytes= to read them"
             )
         t = np.asarray(archive.read(t), dtype=float)
-        q = np.asarray(archive.read(q), dtype=float)
-    if q.ndim == 1:
-        q = q[:, None]
-    return t, q, None
+        x = np.asarray(archive.read(x), dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    return t, x
 
 
 def read_csv_samples(path, widths, max_bytes, columns="joint values"):
