@@ -164,7 +164,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=100_000)
     parser.add_argument(
-        "--out", type=Path, help="also write the report to this file"
+        "--out",
+        type=Path,
+        help="also write the report to this file (a folder: "
+        "latency-<date>T<time>.md in it)",
     )
     parser.add_argument(
         "--load",
@@ -189,7 +192,16 @@ def main(argv=None) -> int:
             p.wait()
     print(report, end="")
     if opts.out is not None:
-        opts.out.write_text(report)
+        out = opts.out
+        if out.is_dir():
+            stamp = _dt.datetime.now(_dt.timezone.utc).strftime(
+                "%Y-%m-%dT%H%M"
+            )
+            out = out / f"latency-{stamp}.md"
+        tmp = out.with_name(out.name + ".tmp")
+        tmp.write_text(report)
+        tmp.replace(out)  # whole or not at all
+        print(f"wrote {out}", file=sys.stderr)
     return 0
 
 
