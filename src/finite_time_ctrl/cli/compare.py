@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -12,6 +13,7 @@ from ._options import (
     positive_int,
 )
 from ._robot_options import add_robot_options, load_cli_robot
+from .study import EXIT_INCOMPLETE
 
 
 def add_parser(sub) -> None:
@@ -140,7 +142,7 @@ def run(args) -> int:
         read_scenarios,
         scenarios_for,
     )
-    from ..comparison._outputs import stage_outputs
+    from ..comparison._outputs import MEMBER, stage_outputs
     from ..outputs import OutputDir
     from ..study.executors import from_options
     from ..units import joint_units
@@ -219,13 +221,23 @@ def run(args) -> int:
             dpi=args.dpi,
             units=joint_units(robot),
         )
-    rows = table.groupby(["scenario", "controller", "seed"])["success"].all()
+    members = table.drop_duplicates(MEMBER)
+    not_run = members["status"].eq(-2)
     print(
         f"{robot.name}: {table['controller'].nunique()} controllers x "
         f"{table['scenario'].nunique()} scenarios x {args.seeds} seeds in "
-        f"{seconds:.1f} s, {int((~rows).sum())} failed; table "
+        f"{seconds:.1f} s, {int((~members['success'] & ~not_run).sum())} "
+        f"failed, {int(not_run.sum())} not run; table "
         f"{args.out}/table.csv (and .parquet)"
     )
+    if not_run.any():
+        reason = members.loc[not_run, "message"].iloc[0]
+        print(
+            f"ftc compare: {int(not_run.sum())} rollouts were not run "
+            f"({reason}); the output is marked incomplete",
+            file=sys.stderr,
+        )
+        return EXIT_INCOMPLETE
     return 0
 
 

@@ -9,6 +9,9 @@ from ..outputs import OutputDir
 from ..study import METRICS
 from ._run import KEYS
 
+#: The columns that name one member: a rollout of a scenario.
+MEMBER = list(KEYS[:3])
+
 #: The documented columns of the table, in order (``saturation_fraction``
 #: with ``saturate``; the scenarios' factor columns follow).
 COLUMNS = (*KEYS, "success", "status", "message", *METRICS)
@@ -29,7 +32,7 @@ def per_member(table):
     Each metric is its largest value over the joints; a NaN on any joint
     (failed, or not settled) makes it NaN.
     """
-    keys = ["scenario", "controller", "seed"]
+    keys = MEMBER
     metrics = [m for m in (*METRICS, "saturation_fraction") if m in table]
     grouped = table.groupby(keys, sort=False)
     worst = grouped[metrics].max()
@@ -112,4 +115,11 @@ def stage_outputs(
         "numpy": np.__version__,
         "pandas": pd.__version__,
     }
-    d.commit(rows=int(len(table)), versions=versions)
+    # Members that could not run (status -2) leave the comparison partial.
+    not_run = int(table.drop_duplicates(MEMBER)["status"].eq(-2).sum())
+    d.commit(
+        complete=not_run == 0,
+        rows=int(len(table)),
+        not_run=not_run,
+        versions=versions,
+    )

@@ -293,3 +293,31 @@ def test_docs_describe_every_column_of_the_table():
         ):
             column = "…" + column.removeprefix("settling_time_")
         assert f"`{column}`" in text, column
+
+
+def test_rollouts_that_were_not_run_exit_3_and_mark_the_output(
+    tmp_path, capsys, monkeypatch
+):
+    """A rollout the study machinery could not run (status -2: a worker
+    lost, a member that raised) is no result: ftc compare exited 0 with
+    a complete manifest, reporting it among the "failed"."""
+    import finite_time_ctrl.comparison as comparison
+
+    real = comparison.compare
+
+    def one_not_run(*args, **kwargs):
+        table = real(*args, **kwargs)
+        lost = (table["controller"] == "idc") & (table["seed"] == 0)
+        table.loc[lost, "status"] = -2
+        table.loc[lost, "success"] = False
+        table.loc[lost, "message"] = "not run: the worker was lost"
+        return table
+
+    monkeypatch.setattr(comparison, "compare", one_not_run)
+    out = tmp_path / "c"
+    argv = ["compare", "--controllers", "fidc,idc", "--scenarios", "nominal"]
+    assert main([*argv, "--out", str(out), *SHORT]) == 3
+    err = capsys.readouterr().err
+    assert "1 rollouts were not run (not run: the worker was lost)" in err
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["complete"] is False and manifest["not_run"] == 1
